@@ -43,6 +43,7 @@ from vbgen.runtime.coupling import CoupledSystem, run            # noqa: E402
 from vbgen.runtime.integrators import State                      # noqa: E402
 from vbgen.runtime.scenario import load_scenario                 # noqa: E402
 from vbgen.runtime.solvers import make_solver                    # noqa: E402
+from vbgen.runtime.sparse_lu import SparseLU                     # noqa: E402
 
 
 def grillage_yaml(n_girders=5, n_st=334, dx=2.0, span_every=20, spacing=2.5) -> str:
@@ -107,6 +108,17 @@ def measure(sc_dict, base, n_ref, n_fast):
     t_factor, t_solve = min(tf), float(np.median(ts))
     out["ceiling"] = (t_factor + t_solve) / t_solve
     out["t_factor"], out["t_solve"] = t_factor, t_solve
+    # the stricter ceiling: the same re-factorisation against vbgen's own whole solve (the
+    # compiled triangular solves over the symmetric-mode factors that solver (b) uses)
+    own = SparseLU(A)
+    own.solve(rhs)
+    ts = []
+    for _ in range(20):
+        t0 = time.perf_counter()
+        own.solve(rhs)
+        ts.append(time.perf_counter() - t0)
+    out["t_solve_own"] = float(np.median(ts))
+    out["ceiling_own"] = (t_factor + out["t_solve_own"]) / out["t_solve_own"]
 
     def step_time(solver_name, n):
         system = CoupledSystem(br.M, br.C, br.K, sc.vehicles)
@@ -116,10 +128,18 @@ def measure(sc_dict, base, n_ref, n_fast):
         log = run(system, integ, solver, n)
         t = log.timers
         per = (t["blocks"] + t["rhs"] + t["solve"] + t["update"]) / max(log.steps_done, 1)
+        out[f"{solver_name}_loop"] = {k: t[k] / max(log.steps_done, 1)
+                                      for k in ("blocks", "rhs", "solve", "update")}
         return per, t["kernel"] / max(log.steps_done, 1), solver
     run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ, make_solver("fast"), 3)  # warm-up (numba)
     out["t_ref"], _, _ = step_time("reference", n_ref)
     out["t_fast"], kern, fast = step_time("fast", n_fast)
+    ft = fast.timers
+    nst = max(ft.steps, 1)
+    loop = out["fast_loop"]
+    out["split"] = (", ".join(f"{k} {1e3 * loop[k]:.3f}" for k in ("blocks", "rhs", "update"))
+                    + "; solver: " + ", ".join(f"{k} {1e3 * getattr(ft, k) / nst:.3f}"
+                                               for k in ("assemble", "solve", "partial", "dense")))
     out["kernel_share"] = kern / out["t_fast"]
     out["speedup"] = out["t_ref"] / out["t_fast"]
     # bridge-alone Wilson-θ step with the same factorisation (history, M·hM + C·hC, solve, update)
@@ -129,7 +149,7 @@ def measure(sc_dict, base, n_ref, n_fast):
     t0 = time.perf_counter()
     for _ in range(n_fast):
         hM, hC, _ = integ.history(st)
-        x = fast.lu.solve(P + Mb @ hM + Cb @ hC)
+        x = fast.factor.solve(P + Mb @ hM + Cb @ hC)
         st = integ.update(st, x)
     out["t_alone"] = (time.perf_counter() - t0) / n_fast
     out["coupled_over_alone"] = out["t_fast"] / out["t_alone"]
@@ -170,14 +190,17 @@ def main(argv=None) -> int:
         print(f"{name}: {r['ndof']} bridge DOFs, {r['nveh']} vehicle(s), {r['nv']} vehicle DOFs "
               f"(measured in {r['wall']:.1f} s)", flush=True)
     print()
-    print("| case | bridge DOFs | t_factor (ms) | t_solve (ms) | ceiling | (a) step (ms) | (b) step (ms) "
-          "| speed-up | of ceiling | bridge-alone step (ms) | coupled / alone | kernel share |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| case | bridge DOFs | t_factor (ms) | t_solve SuperLU (ms) | ceiling | t_solve vbgen (ms) "
+          "| strict ceiling | (a) step (ms) | (b) step (ms) | speed-up | of ceiling | of strict ceiling "
+          "| bridge-alone step (ms) | coupled / alone | kernel share |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         print(f"| {r['name']} | {r['ndof']} | {1e3 * r['t_factor']:.2f} | {1e3 * r['t_solve']:.3f} | "
-              f"{r['ceiling']:.1f} | {1e3 * r['t_ref']:.2f} | {1e3 * r['t_fast']:.3f} | "
-              f"{r['speedup']:.1f} | {100 * r['speedup'] / r['ceiling']:.0f} % | {1e3 * r['t_alone']:.3f} | "
-              f"{r['coupled_over_alone']:.2f} | {100 * r['kernel_share']:.1f} % |")
+              f"{r['ceiling']:.1f} | {1e3 * r['t_solve_own']:.3f} | {r['ceiling_own']:.1f} | "
+              f"{1e3 * r['t_ref']:.2f} | {1e3 * r['t_fast']:.3f} | {r['speedup']:.1f} | "
+              f"{100 * r['speedup'] / r['ceiling']:.0f} % | {100 * r['speedup'] / r['ceiling_own']:.0f} % | "
+              f"{1e3 * r['t_alone']:.3f} | {r['coupled_over_alone']:.2f} | {100 * r['kernel_share']:.1f} % |")
+        print(f"    (b) split per step (ms): {r['split']}")
     if tmp is not None:
         tmp.cleanup()
     return 0

@@ -85,7 +85,7 @@ def test_reference_matches_dense(seed):
     assert np.linalg.norm(x - xd) <= 1e-10 * np.linalg.norm(xd)
 
 
-@pytest.mark.parametrize("mode", ["auto", "z", "resolve"])
+@pytest.mark.parametrize("mode", ["partial", "resolve"])
 @pytest.mark.parametrize("seed", [3, 4, 5])
 def test_fast_matches_reference(seed, mode):
     rng = np.random.default_rng(seed)
@@ -103,11 +103,14 @@ def test_fast_matches_reference(seed, mode):
         blocks = random_blocks(rng, M.shape[0], [A.shape[0] for A in A_vv])
         r_v = [rng.normal(size=A.shape[0]) for A in A_vv]
     if mode == "resolve":
-        assert fast.Z is None and fast.timers.second_solves == fast.timers.steps
+        assert fast.timers.second_solves == fast.timers.steps
+    else:
+        assert fast.timers.second_solves == 0
 
 
 def test_fast_memory_fallback_matches():
-    """With no memory for Z the fast solver keeps only G and solves twice; same answer."""
+    """With no memory for all of G = (A_b⁻¹)_DD the fast solver builds G only for the DOFs the
+    contacts touch; same answer."""
     rng = np.random.default_rng(7)
     M, C, K = random_bridge(rng)
     A_vv, blocks, r_v = random_vehicles(rng, M.shape[0])
@@ -117,8 +120,10 @@ def test_fast_memory_fallback_matches():
         s.setup(M, C, K, COEFFS, A_vv)
     fast.prepare(np.arange(M.shape[0]))
     xa = stack(*ref.solve(blocks, r_b, r_v))
+    assert len(fast.D) == 0                      # nothing precomputed
     xb = stack(*fast.solve(blocks, r_b, r_v))
-    assert fast.Z is None
+    touched = np.unique(np.concatenate([b.dofs for b in blocks]))
+    assert np.array_equal(np.sort(fast.D), touched)
     assert np.linalg.norm(xb - xa) <= 1e-8 * np.linalg.norm(xa)
 
 
@@ -208,7 +213,7 @@ def test_bad_solver_name_and_vehicle_count():
         s.solve([], np.zeros(20), [])
 
 
-@pytest.mark.parametrize("mode", ["z", "resolve"])
+@pytest.mark.parametrize("mode", ["partial", "resolve"])
 def test_fast_low_rank_path_matches_reference(mode):
     """Blocks with their factor L (D, B in range L, rank ≤ contacts): the k×k Woodbury path."""
     rng = np.random.default_rng(11)

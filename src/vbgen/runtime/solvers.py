@@ -19,12 +19,13 @@ Three solvers share one interface (:class:`LinearSolver`: ``setup`` once, ``solv
     ``P S Pᵀ`` supported on the m contact DOFs (S = Σ D_i − B_i A_vv⁻¹ C_i, rank ≤ m). By
     Woodbury, with y = A_b⁻¹ r̃ and G = (A_b⁻¹)_UU::
 
-        (I + S G) w = S y_U,      x_b = y − A_b⁻¹ P w = y − Z_U w
+        (I + S G) w = S y_U,      x_b = A_b⁻¹ (r̃ − P w)
 
-    where Z = A_b⁻¹ E_D are deck responses to unit loads at the DOFs D a lane can touch,
-    precomputed once in column blocks. A step costs one triangular solve pair plus an m×m
-    dense solve and the product Z_U w (compiled, over the touched columns only) — or, when Z
-    would not fit in memory, a second triangular solve pair.
+    with G = (A_b⁻¹)_DD precomputed once for the DOFs D a lane can touch. The correction never
+    needs a second solve: with A_b's LU factors (:mod:`vbgen.runtime.sparse_lu`) y_U comes from
+    a back substitution over the rows U reaches, and the load −P w enters the forward
+    substitution over the columns U reaches, before the one whole back substitution. A step
+    costs one triangular solve pair, two partial ones and a k×k dense solve (k = contacts).
 (c) :class:`ModalSolver` reduces the bridge to its lowest N mass-normalised modes Φ (Galerkin:
     x_b = Φ η) and couples the vehicles through Φ[dofs_i]; it converges to (a) as N grows.
 
@@ -36,13 +37,15 @@ the benchmark.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numba import njit
+
+from .sparse_lu import SparseLU, is_symmetric
 
 __all__ = [
     "CouplingBlock",
@@ -88,6 +91,7 @@ class Timers:
     dense: float = 0.0
     assemble: float = 0.0
     precompute: float = 0.0
+    partial: float = 0.0
     steps: int = 0
     second_solves: int = 0
 
@@ -207,7 +211,8 @@ class ReferenceSolver(LinearSolver):
 
 
 def _memory_budget() -> int:
-    """Bytes the deck responses Z may take: a quarter of the available memory, at most 2 GiB."""
+    """Bytes the precomputed block G = (A_b⁻¹)_DD may take: a quarter of the available memory,
+    at most 2 GiB."""
     avail = None
     try:
         with open("/proc/meminfo", encoding="ascii") as fh:
@@ -223,44 +228,57 @@ def _memory_budget() -> int:
 
 
 class FastSolver(LinearSolver):
-    """(b) Fixed factorisation of A_b, exact vehicle condensation and a Woodbury correction.
+    """(b) Fixed factorisation of A_b, exact vehicle condensation and a Woodbury correction
+    applied inside the one triangular solve pair.
 
-    ``memory_limit`` (bytes) bounds the stored deck responses Z (default: a quarter of the
-    available memory, at most 2 GiB); above it only G = (A_b⁻¹)_DD is kept and the correction
-    takes a second solve. ``mode`` = "auto" (default) and "z" correct by the product Z_U·w
-    whenever Z is stored (measured on the 10 000-DOF deck: cheaper than a second SuperLU solve
-    pair); "resolve" forces the second solve (for tests/benchmarks)."""
+    With Pr A_b Pc = L U (:class:`~vbgen.runtime.sparse_lu.SparseLU`) a step is: the whole
+    forward substitution c = L⁻¹ Pr r̃; y_U = (A_b⁻¹ r̃)_U by back substitution over the rows
+    that the touched DOFs U reach in U's graph only; the k×k (or m×m) Woodbury system for the
+    correction load w on U; c ← c − L⁻¹ Pr E_U w over the columns of L that U reaches; the
+    whole back substitution x_b = Pc U⁻¹ c. That is one solve pair plus two partial ones (for a
+    deck, the DOFs under the vehicles and their elimination-tree ancestors).
+
+    G = (A_b⁻¹)_DD for the DOFs D a lane can touch is precomputed at ``prepare`` (blocked
+    solves) and extended lazily for any other DOF a contact reaches. ``memory_limit`` (bytes)
+    bounds the precomputed G (default: a quarter of the available memory, at most 2 GiB);
+    beyond it G is built lazily for the DOFs actually touched. ``mode`` = "partial" (default)
+    or "resolve": the correction by a second whole solve (an independent path for tests)."""
 
     name = "fast"
 
-    def __init__(self, memory_limit: int | None = None, mode: str = "auto", block: int = 256):
+    def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256):
         super().__init__()
-        if mode not in ("auto", "z", "resolve"):
-            raise ValueError(f"FastSolver mode must be auto, z or resolve, not {mode!r}")
+        if mode not in ("partial", "resolve"):
+            raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
         self.memory_limit = _memory_budget() if memory_limit is None else int(memory_limit)
         self.mode = mode
         self.block = int(block)
 
     def _setup(self) -> None:
         t0 = time.perf_counter()
-        self.lu = spla.splu(self.A_b)
+        self.factor = SparseLU(self.A_b)
         self.timers.factor += time.perf_counter() - t0
         self.Ainv = [np.linalg.inv(A) for A in self.A_vv]
-        # Operation counts of one triangular solve pair, for the per-step choice in "auto".
-        self.solve_flops = 2.0 * (self.lu.L.nnz + self.lu.U.nnz)
         self.D = np.zeros(0, np.int64)           # DOFs with known columns of A_b⁻¹
         self.pos = np.full(self.n, -1, np.int64)  # global DOF → index in D
         self.G = np.zeros((0, 0))                 # (A_b⁻¹)[D, D]
-        self.Z = None                             # A_b⁻¹ E_D (n, |D|), Fortran order, if it fits
-        self.store_z = self.mode != "resolve"
+        self._symmetric = is_symmetric(self.A_b)
+        self._reach_key = None                    # U of the last step, with its reach sets
+        self._rows = self._cols = None
+        # the vehicles' constant A_vv⁻¹, packed for the compiled per-step kernels
+        self._nv = np.array([a.shape[0] for a in self.Ainv], np.int64)
+        self._rv_off = np.concatenate([[0], np.cumsum(self._nv)]).astype(np.int64)
+        self._ainv_off = np.concatenate([[0], np.cumsum(self._nv ** 2)]).astype(np.int64)
+        self._ainv_flat = (np.concatenate([np.ascontiguousarray(a).ravel() for a in self.Ainv])
+                           if self.Ainv else np.zeros(0))
+        self._scratch = np.full(self.n, -1, np.int64)   # DOF → index in U (reset after use)
 
     def prepare(self, dofs) -> None:
-        """Precompute deck responses for every DOF a lane can touch (in column blocks)."""
+        """Precompute G for every DOF a lane can touch (in column blocks), if it fits."""
         dofs = np.unique(np.asarray(dofs, np.int64))
         dofs = dofs[(dofs >= 0) & (dofs < self.n)]
-        if self.store_z and self.n * 8 * (len(self.D) + len(dofs)) > self.memory_limit:
-            self.store_z = False  # Z would not fit: keep G only, correct by a second solve
-            self.Z = None
+        if 8 * (len(self.D) + len(dofs)) ** 2 > self.memory_limit:
+            return  # too many lane DOFs to keep all pairs: G grows with the DOFs touched
         self._extend(dofs)
 
     def _extend(self, new) -> None:
@@ -269,34 +287,35 @@ class FastSolver(LinearSolver):
         if len(new) == 0:
             return
         t0 = time.perf_counter()
-        if self.store_z and self.n * 8 * (len(self.D) + len(new)) > self.memory_limit:
-            self.store_z = False
-            self.Z = None
         old = self.D
         D = np.concatenate([old, new])
         k_old, k_new = len(old), len(new)
         G = np.zeros((k_old + k_new, k_old + k_new))
         G[:k_old, :k_old] = self.G
-        symmetric = _is_symmetric(self.A_b)
-        Znew = np.empty((self.n, k_new), order="F") if self.store_z else None
         for start in range(0, k_new, self.block):
             cols = new[start: start + self.block]
             E = np.zeros((self.n, len(cols)))
             E[cols, np.arange(len(cols))] = 1.0
-            Zb = self.lu.solve(E)                     # A_b⁻¹ E: columns of A_b⁻¹
+            Zb = self.factor.solve_many(E)               # A_b⁻¹ E: columns of A_b⁻¹
             G[:, k_old + start: k_old + start + len(cols)] = Zb[D]
-            if symmetric:
+            if self._symmetric:
                 G[k_old + start: k_old + start + len(cols), :k_old] = Zb[old].T
             else:
-                Wb = self.lu.solve(E, trans="T")      # rows of A_b⁻¹ come from A_b⁻ᵀ
+                Wb = self.factor.superlu.solve(E, trans="T")  # rows of A_b⁻¹ from A_b⁻ᵀ
                 G[k_old + start: k_old + start + len(cols), :k_old] = Wb[old].T
-            if Znew is not None:
-                Znew[:, start: start + len(cols)] = Zb
-        if self.store_z:
-            self.Z = Znew if self.Z is None else np.asfortranarray(np.hstack([self.Z, Znew]))
-        self.D, self.G = D, G
+        self.D, self.G = D, np.asfortranarray(G)   # columns contiguous: gathered per contact
         self.pos[new] = np.arange(k_old, k_old + k_new)
         self.timers.precompute += time.perf_counter() - t0
+
+    def _reach(self, U):
+        """Rows of U and columns of L that the touched DOFs reach (kept while U is unchanged:
+        the contacts stay on the same elements for several steps)."""
+        key = self._reach_key
+        if key is None or len(key) != len(U) or not np.array_equal(key, U):
+            self._cols = self.factor.reach(U)       # ascending: the forward part
+            self._rows = self._cols[::-1].copy()    # descending: the back part
+            self._reach_key = U.copy()
+        return self._rows, self._cols
 
     def solve(self, blocks, r_b, r_v):
         """Condense the vehicles, solve with the fixed factorisation and correct (Woodbury).
@@ -311,6 +330,8 @@ class FastSolver(LinearSolver):
         active = [i for i, b in enumerate(blocks) if len(b.dofs)]
         U = None
         lowrank = bool(active) and all(blocks[i].L is not None for i in active)
+        if lowrank and self.mode == "partial" and all(len(r_v[i]) for i in active):
+            return self._solve_packed(blocks, active, rhs, r_v, t0)
         if active:
             if len(active) == 1:  # one vehicle: its DOFs are already unique
                 U = np.asarray(blocks[active[0]].dofs, np.int64)
@@ -351,42 +372,96 @@ class FastSolver(LinearSolver):
             if np.any(self.pos[U] < 0):
                 self._extend(U[self.pos[U] < 0])
         t1 = time.perf_counter()
-        y = self.lu.solve(rhs)
+        c = self.factor.forward(rhs)
         t2 = time.perf_counter()
-        x_b = y
-        t_solve2 = 0.0
+        t_part = 0.0
         if active:
             p = self.pos[U]
+            if self.mode == "partial":
+                rows, cols = self._reach(U)
+                yU = self.factor.back_at(c, U, rows)
+            else:
+                y = self.factor.back(c)
+                yU = y[U]
+            t_a = time.perf_counter()
             if lowrank:
                 H = _g_times_sparse(self.G, p, Lf)            # (A_b⁻¹)_UU L, L sparse
-                wk = np.linalg.solve(np.eye(Lf.shape[1]) + Qf @ H, Qf @ y[U])
+                wk = np.linalg.solve(np.eye(Lf.shape[1]) + Qf @ H, Qf @ yU)
                 w = Lf @ wk
             else:
                 GU = self.G[np.ix_(p, p)]
-                w = np.linalg.solve(np.eye(m) + S @ GU, S @ y[U])
-            # With Z stored the correction is a dense product over the |U| touched columns
-            # (compiled, no gathered copy of Z[:, U]); a second solve only without Z.
-            use_z = self.Z is not None and self.mode != "resolve"
-            if use_z:
-                x_b = _minus_columns(y, self.Z, p, np.ascontiguousarray(w))
+                w = np.linalg.solve(np.eye(m) + S @ GU, S @ yU)
+            t_b = time.perf_counter()
+            if self.mode == "partial":
+                # the correction load −E_U w enters the forward substitution over the columns
+                # U reaches; the one back substitution below then gives x_b directly
+                self.factor.forward_sparse_update(c, U, w, cols)
+                t_part = (t_a - t2) + (time.perf_counter() - t_b)
             else:
                 e = np.zeros(self.n)
                 e[U] = w
-                t_a = time.perf_counter()
-                x_b = y - self.lu.solve(e)
-                t_solve2 = time.perf_counter() - t_a
+                x_b = y - self.factor.solve(e)
                 self.timers.second_solves += 1
+                t_part = (t_a - t2) + (time.perf_counter() - t_b)
+        t3 = time.perf_counter()
+        if not active or self.mode == "partial":
+            x_b = self.factor.back(c)
+        t4 = time.perf_counter()
         x_v = []
         for i, blk in enumerate(blocks):
             rv = np.asarray(r_v[i], float)
             if len(blk.dofs):
                 rv = rv - blk.C @ x_b[blk.dofs]
             x_v.append(self.Ainv[i] @ rv)
-        t3 = time.perf_counter()
+        t5 = time.perf_counter()
         self.timers.assemble += t1 - t0
-        self.timers.solve += (t2 - t1) + t_solve2
-        self.timers.dense += (t3 - t2) - t_solve2
+        self.timers.solve += (t2 - t1) + (t4 - t3)
+        self.timers.partial += t_part
+        self.timers.dense += (t3 - t2) - t_part + (t5 - t4)
         self.timers.steps += 1
+        return x_b, x_v
+
+    def _solve_packed(self, blocks, active, rhs, r_v, t0):
+        """The usual step (every active vehicle with its contact factor L) in three compiled
+        calls over all vehicles at once: the low-rank system, the Woodbury correction, the
+        vehicles' back substitution — between them the one solve pair and the partial ones."""
+        blk = [blocks[i] for i in active]
+        m_sz = np.array([len(b.dofs) for b in blk], np.int64)
+        k_sz = np.array([b.L.shape[1] for b in blk], np.int64)
+        vidx = np.asarray(active, np.int64)
+        dofs = np.concatenate([np.asarray(b.dofs, np.int64) for b in blk])
+        Dflat = np.concatenate([_c(b.D).ravel() for b in blk])
+        Bflat = np.concatenate([_c(b.B).ravel() for b in blk])
+        Cflat = np.concatenate([_c(b.C).ravel() for b in blk])
+        Lflat = np.concatenate([_c(b.L).ravel() for b in blk])
+        rv = np.concatenate([np.asarray(r, float) for r in r_v]) if r_v else np.zeros(0)
+        U, loc, Lf, Qf = _lowrank_system(self._ainv_flat, self._ainv_off, self._nv, self._rv_off,
+                                         vidx, m_sz, k_sz, dofs, Dflat, Bflat, Cflat, Lflat, rv,
+                                         rhs, self._scratch)
+        if np.any(self.pos[U] < 0):
+            self._extend(U[self.pos[U] < 0])
+        t1 = time.perf_counter()
+        c = self.factor.forward(rhs)
+        t2 = time.perf_counter()
+        rows, cols = self._reach(U)
+        yU = self.factor.back_at(c, U, rows)
+        t3 = time.perf_counter()
+        w = _woodbury_lowrank(self.G, self.pos[U], Lf, Qf, yU, m_sz, k_sz, loc)
+        t4 = time.perf_counter()
+        self.factor.forward_sparse_update(c, U, w, cols)
+        t5 = time.perf_counter()
+        x_b = self.factor.back(c)
+        t6 = time.perf_counter()
+        xv = _vehicle_back(self._ainv_flat, self._ainv_off, self._nv, self._rv_off, vidx, m_sz,
+                           dofs, Cflat, rv, x_b)
+        x_v = [xv[o: o + n] for o, n in zip(self._rv_off[:-1], self._nv)]
+        t7 = time.perf_counter()
+        tm = self.timers
+        tm.assemble += t1 - t0
+        tm.solve += (t2 - t1) + (t6 - t5)
+        tm.partial += (t3 - t2) + (t5 - t4)
+        tm.dense += (t4 - t3) + (t7 - t6)
+        tm.steps += 1
         return x_b, x_v
 
 
@@ -397,33 +472,106 @@ def _c(a) -> np.ndarray:
 
 @njit(cache=True)
 def _condense_lowrank(Ainv, D, B, C, L, rv):  # pragma: no cover - compiled
-    """(Q, B A_vv⁻¹ r_v) of one vehicle: S = D − B A_vv⁻¹ C and Q = L⁺ S (S = L Q exactly, as
+    """(Q, B A_vv⁻¹ r_v) of one vehicle: Q = L⁺ S with S = D − B A_vv⁻¹ C (S = L Q exactly, as
     S's columns lie in range L).
 
-    L⁺ = R⁻¹Qᵀ from a QR of L when L has full column rank (a third of the SVD's cost); the
-    SVD pseudo-inverse when it has not (e.g. left and right wheels on a 2D beam lane have the
-    same shape vector) or is close to it.
+    Evaluated as Q = L⁺D − ((L⁺B) A_vv⁻¹) C, k rows at a time (k = contacts ≪ m = DOFs
+    touched): half the operations of forming S first. L⁺ = R⁻¹Qᵀ from a QR of L when L has
+    full column rank; the SVD pseudo-inverse when it has not (e.g. left and right wheels on a
+    2D beam lane have the same shape vector) or is close to it.
     """
-    BA = B @ Ainv
-    S = D - BA @ C
-    Qr, R = np.linalg.qr(L)
-    k = R.shape[0]
+    m, k = L.shape
+    nv = Ainv.shape[0]
+    Pinv = _pinv_tall(L)
+    if Pinv.shape[0] == 0:               # rank-deficient or nearly so: the SVD's pseudo-inverse
+        Pinv = np.linalg.pinv(L)
+    # explicit loops, inner index contiguous: for these sizes (k ≈ 10, m ≈ 30, nv ≈ 17) they
+    # beat BLAS calls, whose fixed cost is most of the time
+    PB = np.zeros((k, nv))
+    Q = np.zeros((k, m))
+    for i in range(k):
+        for r in range(m):
+            pr = Pinv[i, r]
+            if pr != 0.0:
+                for c in range(m):
+                    Q[i, c] += pr * D[r, c]
+                for c in range(nv):
+                    PB[i, c] += pr * B[r, c]
+    T = np.zeros((k, nv))
+    for i in range(k):
+        for r in range(nv):
+            v = PB[i, r]
+            if v != 0.0:
+                for c in range(nv):
+                    T[i, c] += v * Ainv[r, c]
+    for i in range(k):
+        for r in range(nv):
+            v = T[i, r]
+            if v != 0.0:
+                for c in range(m):
+                    Q[i, c] -= v * C[r, c]
+    ar = np.zeros(nv)
+    for r in range(nv):
+        acc = 0.0
+        for c in range(nv):
+            acc += Ainv[r, c] * rv[c]
+        ar[r] = acc
+    br = np.zeros(m)
+    for r in range(m):
+        acc = 0.0
+        for c in range(nv):
+            acc += B[r, c] * ar[c]
+        br[r] = acc
+    return Q, br
+
+
+@njit(cache=True)
+def _pinv_tall(L):  # pragma: no cover - compiled
+    """L⁺ = R⁻¹Qᵀ of a tall L (m ≥ k) by Gram–Schmidt with one re-orthogonalisation (stable
+    to round-off for these small, well-scaled shape matrices); an empty (0, m) array when L
+    is rank-deficient or nearly so (R's diagonal below 1e-8 of its largest), for the caller's
+    SVD fallback."""
+    m, k = L.shape
+    if m < k:
+        return np.zeros((0, m))
+    Qm = np.zeros((k, m))                # rows: orthonormal columns of Q
+    R = np.zeros((k, k))
+    v = np.empty(m)
+    for j in range(k):
+        for r in range(m):
+            v[r] = L[r, j]
+        for _ in range(2):               # Gram–Schmidt, twice
+            for i in range(j):
+                acc = 0.0
+                for r in range(m):
+                    acc += Qm[i, r] * v[r]
+                R[i, j] += acc
+                for r in range(m):
+                    v[r] -= acc * Qm[i, r]
+        nrm = 0.0
+        for r in range(m):
+            nrm += v[r] * v[r]
+        nrm = np.sqrt(nrm)
+        R[j, j] = nrm
+        if nrm > 0.0:
+            for r in range(m):
+                Qm[j, r] = v[r] / nrm
     dmax = 0.0
     dmin = np.inf
     for i in range(k):
-        d = abs(R[i, i])
-        dmax = max(dmax, d)
-        dmin = min(dmin, d)
-    if R.shape[1] != k or not dmin > 1e-8 * dmax:
-        return np.linalg.pinv(L) @ S, BA @ rv
-    X = np.ascontiguousarray(Qr.T) @ S
-    for i in range(k - 1, -1, -1):      # back substitution R X = Qᵀ S
-        for j in range(X.shape[1]):
-            acc = X[i, j]
-            for c in range(i + 1, k):
-                acc -= R[i, c] * X[c, j]
-            X[i, j] = acc / R[i, i]
-    return X, BA @ rv
+        dmax = max(dmax, abs(R[i, i]))
+        dmin = min(dmin, abs(R[i, i]))
+    if not dmin > 1e-8 * dmax:
+        return np.zeros((0, m))
+    for i in range(k - 1, -1, -1):       # back substitution R L⁺ = Qᵀ
+        for c in range(i + 1, k):
+            rc = R[i, c]
+            if rc != 0.0:
+                for r in range(m):
+                    Qm[i, r] -= rc * Qm[c, r]
+        for r in range(m):
+            Qm[i, r] /= R[i, i]
+    return Qm
 
 
 @njit(cache=True)
@@ -456,24 +604,144 @@ def _g_times_sparse(G, p, Lf):  # pragma: no cover - compiled
 
 
 @njit(cache=True)
-def _minus_columns(y, Z, p, w):  # pragma: no cover - compiled
-    """y − Z[:, p] @ w without forming Z[:, p] (Z Fortran-ordered: each column contiguous)."""
-    out = y.copy()
-    n = out.shape[0]
-    for j in range(p.shape[0]):
-        c = p[j]
-        wj = w[j]
-        if wj != 0.0:
-            for i in range(n):
-                out[i] -= Z[i, c] * wj
+def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, Bflat, Cflat,
+                    Lflat, rv, rhs, where):  # pragma: no cover - compiled
+    """All active vehicles' share of the low-rank system at once: the touched DOFs U (in
+    order of first appearance), each block entry's index in U (``loc``), Lf (|U|, K) with the
+    contacts' factors, Qf (K, |U|) with Q_i = L_i⁺ S_i, and rhs[dofs] −= B_i A_vv⁻¹ r_v,i.
+    ``where`` is a DOF-sized scratch of −1 (left so)."""
+    nact = vidx.shape[0]
+    ntot = dofs.shape[0]
+    loc = np.empty(ntot, np.int64)
+    U = np.empty(ntot, np.int64)
+    mU = 0
+    for a in range(ntot):
+        d = dofs[a]
+        if where[d] < 0:
+            where[d] = mU
+            U[mU] = d
+            mU += 1
+        loc[a] = where[d]
+    for a in range(mU):
+        where[U[a]] = -1
+    K = 0
+    for i in range(nact):
+        K += k_sz[i]
+    Lf = np.zeros((mU, K))
+    Qf = np.zeros((K, mU))
+    at = 0
+    col = 0
+    oD = oB = oC = oL = 0
+    for i in range(nact):
+        v = vidx[i]
+        m = m_sz[i]
+        k = k_sz[i]
+        n = nv[v]
+        Ainv = ainv[ainv_off[v]: ainv_off[v + 1]].reshape((n, n))
+        D = Dflat[oD: oD + m * m].reshape((m, m))
+        B = Bflat[oB: oB + m * n].reshape((m, n))
+        C = Cflat[oC: oC + n * m].reshape((n, m))
+        L = Lflat[oL: oL + m * k].reshape((m, k))
+        oD += m * m
+        oB += m * n
+        oC += n * m
+        oL += m * k
+        Q, br = _condense_lowrank(Ainv, D, B, C, L, rv[rv_off[v]: rv_off[v + 1]])
+        for r in range(m):
+            lr = loc[at + r]
+            for j in range(k):
+                Lf[lr, col + j] = L[r, j]
+                Qf[col + j, lr] = Q[j, r]
+            rhs[dofs[at + r]] -= br[r]
+        at += m
+        col += k
+    return U[:mU].copy(), loc, Lf, Qf
+
+
+@njit(cache=True)
+def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - compiled
+    """w = Lf (I + Qf G_UU Lf)⁻¹ Qf y_U, using the block structure: contact column c of Lf and
+    row c of Qf are non-zero only on their vehicle's DOFs (``loc``). G is column-major."""
+    mU = Lf.shape[0]
+    K = Lf.shape[1]
+    Gu = np.empty((mU, mU))               # Gu[a, q] = G[U_q, U_a]: G_UU gathered once
+    for a in range(mU):
+        ga = p[a]
+        for q in range(mU):
+            Gu[a, q] = G[p[q], ga]
+    HT = np.zeros((K, mU))                # (G_UU Lf)ᵀ, rows contiguous
+    for r in range(mU):
+        for c in range(K):
+            val = Lf[r, c]
+            if val != 0.0:
+                for q in range(mU):
+                    HT[c, q] += Gu[r, q] * val
+    A = np.eye(K)
+    b = np.zeros(K)
+    at = 0
+    col = 0
+    for i in range(m_sz.shape[0]):
+        m = m_sz[i]
+        k = k_sz[i]
+        # this vehicle's rows of Qf and columns of HT, gathered once; one small BLAS product
+        Hv = np.empty((m, K))
+        Qv = np.empty((k, m))
+        for r in range(m):
+            lr = loc[at + r]
+            for e in range(K):
+                Hv[r, e] = HT[e, lr]
+            for j in range(k):
+                Qv[j, r] = Qf[col + j, lr]
+        A[col: col + k, :] += Qv @ Hv
+        for j in range(k):
+            acc = 0.0
+            for r in range(m):
+                acc += Qv[j, r] * yU[loc[at + r]]
+            b[col + j] = acc
+        at += m
+        col += k
+    wk = np.linalg.solve(A, b)
+    w = np.zeros(mU)
+    for r in range(mU):
+        acc = 0.0
+        for e in range(K):
+            acc += Lf[r, e] * wk[e]
+        w[r] = acc
+    return w
+
+
+@njit(cache=True)
+def _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, dofs, Cflat, rv, x_b):  # pragma: no cover
+    """x_v,i = A_vv,i⁻¹ (r_v,i − C_i x_b[dofs_i]) for every vehicle (inactive: C_i = 0)."""
+    nveh = nv.shape[0]
+    out = np.empty(rv_off[nveh])
+    active = np.full(nveh, -1, np.int64)
+    for i in range(vidx.shape[0]):
+        active[vidx[i]] = i
+    starts = np.zeros(vidx.shape[0] + 1, np.int64)
+    cst = np.zeros(vidx.shape[0] + 1, np.int64)
+    for i in range(vidx.shape[0]):
+        starts[i + 1] = starts[i] + m_sz[i]
+        cst[i + 1] = cst[i] + m_sz[i] * nv[vidx[i]]
+    for v in range(nveh):
+        n = nv[v]
+        r = rv[rv_off[v]: rv_off[v + 1]].copy()
+        i = active[v]
+        if i >= 0:
+            m = m_sz[i]
+            C = Cflat[cst[i]: cst[i + 1]].reshape((n, m))
+            for a in range(n):
+                acc = 0.0
+                for b in range(m):
+                    acc += C[a, b] * x_b[dofs[starts[i] + b]]
+                r[a] -= acc
+        Ainv = ainv[ainv_off[v]: ainv_off[v + 1]].reshape((n, n))
+        for a in range(n):
+            acc = 0.0
+            for b in range(n):
+                acc += Ainv[a, b] * r[b]
+            out[rv_off[v] + a] = acc
     return out
-
-
-def _is_symmetric(A, rtol: float = 1e-13) -> bool:
-    """True if sparse A equals its transpose to round-off."""
-    diff = abs(A - A.T)
-    scale = abs(A).max() if A.nnz else 1.0
-    return diff.nnz == 0 or diff.max() <= rtol * scale
 
 
 class ModalSolver(LinearSolver):
