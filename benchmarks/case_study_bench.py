@@ -110,6 +110,18 @@ def main(argv=None) -> int:
         ts.append(d - c)
     t_factor, t_solve = min(tf), min(ts)
     ceiling = (t_factor + t_solve) / t_solve
+    # the stricter ceiling: the same re-factorisation against vbgen's own whole solve (compiled
+    # triangular solves over the symmetric-mode factors, as the fast solver and integrate use)
+    from vbgen.runtime.sparse_lu import SparseLU
+    own = SparseLU(A)
+    own.solve(b)
+    to = []
+    for _ in range(max(args.repeat, 20)):
+        a = time.perf_counter()
+        own.solve(b)
+        to.append(time.perf_counter() - a)
+    t_own = min(to)
+    ceiling_own = (t_factor + t_own) / t_own
     speedup = t_ref / t_fast
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024   # KiB on Linux
 
@@ -118,12 +130,13 @@ def main(argv=None) -> int:
     print("| measurement | value |")
     print("|---|---|")
     print(f"| coupled 40 km/h run, fast solver (everything after the model load) | {t_coupled:.2f} s |")
-    print(f"|   of which solver setup (factorisation + deck responses) | {t_setup:.2f} s |")
+    print(f"|   of which solver setup (factorisation + G of the lane DOFs) | {t_setup:.2f} s |")
     print(f"|   per step | {1e3 * t_coupled / n_steps:.2f} ms |")
     parts = {k: tim[k] for k in ("blocks", "rhs", "solve", "update")}
     other = res.timings["run"] - t_setup - sum(parts.values())
     print(f"|   split: vehicle blocks {parts['blocks']:.2f} s, right-hand side {parts['rhs']:.2f} s, "
-          f"solve {parts['solve']:.2f} s (triangular solves {tim['solver']['solve']:.2f}, Woodbury "
+          f"solve {parts['solve']:.2f} s (triangular solves {tim['solver']['solve']:.2f}, partial "
+          f"solves {tim['solver'].get('partial', 0.0):.2f}, Woodbury and vehicles "
           f"{tim['solver']['dense']:.2f}, assembly {tim['solver']['assemble']:.2f}), update "
           f"{parts['update']:.2f} s, recording and contact forces {other:.2f} s | |")
     print("|   static companion | inside the loop (recorded at every step) |")
@@ -138,6 +151,9 @@ def main(argv=None) -> int:
           f"{1e3 * t_factor:.2f} ms, {1e3 * t_solve:.3f} ms |")
     print(f"| ceiling (t_factor + t_solve) / t_solve | {ceiling:.1f} |")
     print(f"| **speed-up / ceiling** (target ≥ 0.8) | **{speedup / ceiling:.2f}** |")
+    print(f"| vbgen's own solve of the same matrix (best of {len(to)}) | {1e3 * t_own:.3f} ms |")
+    print(f"| strict ceiling (t_factor + t_solve,vbgen) / t_solve,vbgen | {ceiling_own:.1f} |")
+    print(f"| speed-up / strict ceiling | {speedup / ceiling_own:.2f} |")
     print(f"| max difference reference − fast, deck outputs | {diff:.2e} m (of {scale:.3f} m) |")
     print(f"| **peak memory (ru_maxrss)** (target ≤ 1.5 GB) | **{rss / 1e9:.2f} GB** |")
     return 0

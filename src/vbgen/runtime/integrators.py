@@ -328,7 +328,10 @@ class _Factor:
 
     def __init__(self, A):
         if scipy.sparse.issparse(A):
-            self._lu = scipy.sparse.linalg.splu(scipy.sparse.csc_matrix(A))
+            # the same factorisation and compiled solves as the coupled fast solver, so a
+            # bridge-alone run and a coupled run are timed on equal terms
+            from .sparse_lu import SparseLU
+            self._lu = SparseLU(A)
             self.solve = self._lu.solve
         else:
             lu, piv = scipy.linalg.lu_factor(np.asarray(A, dtype=float), check_finite=True)
