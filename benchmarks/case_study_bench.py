@@ -60,7 +60,9 @@ def main(argv=None) -> int:
 
     # warm-up: numba kernels and the lane shape code compiled/loaded outside the timings
     warm = copy.deepcopy(scen)
-    warm["end"] = {"time": 0.1}
+    warm["end"] = {"time": 0.2}
+    for v in warm["vehicles"]:     # on the deck, so every per-step kernel is loaded (or built)
+        v["start"] += 200.0
     cs.run_scenario(warm, EX, file="scenario.yaml")
 
     # 1. the coupled 40 km/h run, fast solver
