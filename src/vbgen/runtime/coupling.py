@@ -505,6 +505,30 @@ class CoupledSystem:
             off += v.nv
         self.size = off
         self._loc = np.full(self.nb, -1, np.int64)
+        self._fleets = None
+
+    def fleets(self) -> list:
+        """The vehicles grouped by (lane, roughness profile), for the time loop's fast path
+        (built on first use; a fleet's buffers hold its contacts at its last evaluated time)."""
+        if self._fleets is None:
+            groups: dict = {}
+            for i, v in enumerate(self.vehicles):
+                groups.setdefault((id(v.lane), id(v.roughness)), []).append(i)
+            self._fleets = [_Fleet([self.vehicles[i] for i in idx], idx,
+                                   [self.offsets[i] for i in idx], self.nb)
+                            for idx in groups.values()]
+        return self._fleets
+
+    def contact_shapes(self, t: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """(dofs, N, Fst) of every contact at time t, one triple per fleet (vehicles sharing a
+        lane and a profile): dofs and N (n, w) as ``lane.shape`` gives them, Fst (n,) the
+        static contact forces (N, positive pressing down). For the static companion run."""
+        out = []
+        for f in self.fleets():
+            f.evaluate(t)
+            fst = f.Fst if f.fast_forces else np.concatenate([v.Fst for v in f.vehicles])
+            out.append((f.dofs, f.N, fst))
+        return out
 
     def split(self, x: np.ndarray):
         """(x_b, [x_v]) views of a full vector."""
@@ -616,6 +640,498 @@ class CoupledSystem:
 
 
 # ---------------------------------------------------------------------------------------------
+# Per-step fast path of the time loop: the vehicles of one lane and profile as one fleet
+# ---------------------------------------------------------------------------------------------
+#
+# A step of ``run`` pays mostly per-call overhead on small arrays (a numpy operation or a
+# compiled call costs microseconds whatever its size, and a compiled function returning an
+# array pays about 1 µs to box it). So a fleet keeps flat, preallocated buffers for all its
+# vehicles and does each stage in one compiled call: positions and speeds, then (after one lane
+# shape and one roughness call) the signed contact kinematics, then, after each vehicle's
+# generated ``stamp`` (called from Python: numba cache trap, STYLE.md), the local blocks, the
+# solver's effective blocks and the vehicles' part of the right-hand side of every vehicle at
+# once; at t_{n+1} the contact forces of every vehicle at once. The arithmetic is the one of
+# ``Vehicle.step_blocks``, ``CoupledSystem.load/apply/solver_blocks`` and
+# ``Vehicle.contact_forces`` (same operations in the same order).
+
+@njit(cache=True)
+def _fleet_positions(t, start, direction, tb, acc, ub, db, lo, ao, sgncx, coff, s, uv, av
+                     ):  # pragma: no cover - compiled
+    """SpeedLaw.at and Vehicle._positions of every vehicle at t: contact positions ``s`` (in
+    place), speeds ``uv`` and accelerations ``av``. Speed law i: breaks tb[lo[i]:lo[i+1]]
+    (with u, d at them in ub, db), accelerations acc[ao[i]:ao[i+1]]."""
+    for i in range(start.shape[0]):
+        b0 = lo[i]
+        cnt = 0
+        for j in range(lo[i + 1] - b0):     # searchsorted(t_breaks, t, side="right")
+            if tb[b0 + j] <= t:
+                cnt += 1
+            else:
+                break
+        k = cnt - 1 if cnt > 0 else 0
+        tau = t - tb[b0 + k]
+        a = acc[ao[i] + k] if k < ao[i + 1] - ao[i] else 0.0
+        u0 = ub[b0 + k]
+        d0 = db[b0 + k]
+        d = d0 + u0 * tau + 0.5 * a * tau * tau
+        uv[i] = u0 + a * tau
+        av[i] = a
+        s0 = start[i] + direction[i] * d
+        for c in range(coff[i], coff[i + 1]):
+            s[c] = s0 + sgncx[c]
+
+
+@njit(cache=True)
+def _fleet_fill(sgn, dofs_in, N_in, dN_in, d2N_in, r_in, dr_in, d2r_in, dofs, dofs_e, N, dN,
+                d2N, r, dr, d2r):  # pragma: no cover - compiled
+    """Copy lane-shape and roughness values into the fleet's buffers with the travel sign
+    ``sgn`` (per contact) on the first derivatives; ``dofs_e`` drops the slots whose shape
+    values are all zero (as Vehicle.step_blocks does)."""
+    n, w = dofs.shape
+    for i in range(n):
+        g = sgn[i]
+        for a in range(w):
+            d = dofs_in[i, a]
+            x = N_in[i, a]
+            y = dN_in[i, a] * g
+            z = d2N_in[i, a]
+            dofs[i, a] = d
+            N[i, a] = x
+            dN[i, a] = y
+            d2N[i, a] = z
+            dofs_e[i, a] = d if (d >= 0 and (x != 0.0 or y != 0.0 or z != 0.0)) else -1
+        r[i] = r_in[i]
+        dr[i] = dr_in[i] * g
+        d2r[i] = d2r_in[i]
+
+
+@njit(cache=True)
+def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
+                pv, nvoff, Mv, Cv, Kv, mvoff, loc, cM, cC, cK, skip_k, voff, hK, hC, hM, out,
+                P):  # pragma: no cover - compiled
+    """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
+
+    Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
+    bridge DOFs U (sorted), the local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L as _local_blocks
+    builds them, then the solver's D = cM·M + cC·C + cK·K, B = cC·Cbv + cK·Kbv,
+    C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major, in that order); its terms of
+    M·hM + C·hC + K·hK added into ``out`` (the K terms skipped when ``skip_k``) and its load
+    (pb, pv) into ``P``, kept apart as CoupledSystem.apply and .load do (so the sums are the
+    same). The stamp buffers are zeroed after use.
+    Returns (U of all vehicles, vals, meta) with meta[i] = (m, k).
+    """
+    nveh = coff.shape[0] - 1
+    nct, w = dofs_e.shape
+    ubuf = np.empty(nct * w, np.int64)
+    meta = np.zeros((nveh, 2), np.int64)
+    mstart = np.zeros(nveh + 1, np.int64)
+    total = 0
+    for i in range(nveh):
+        base = mstart[i]
+        n = 0
+        k = 0
+        for c in range(coff[i], coff[i + 1]):
+            touched = False
+            for a in range(w):
+                d = dofs_e[c, a]
+                if d >= 0:
+                    ubuf[base + n] = d
+                    n += 1
+                    touched = True
+            if touched:
+                k += 1
+        seg = np.sort(ubuf[base: base + n])
+        m = 0
+        for q in range(n):
+            if q == 0 or seg[q] != seg[q - 1]:
+                ubuf[base + m] = seg[q]
+                m += 1
+        meta[i, 0] = m
+        meta[i, 1] = k
+        mstart[i + 1] = base + m
+        nv = nvoff[i + 1] - nvoff[i]
+        total += m * m + 2 * m * nv + m * k
+    U = ubuf[: mstart[nveh]].copy()
+    vals = np.empty(total)
+    p = 0
+    for i in range(nveh):
+        m = meta[i, 0]
+        k = meta[i, 1]
+        nv = nvoff[i + 1] - nvoff[i]
+        c0 = coff[i]
+        off = voff[i]
+        u0 = mstart[i]
+        M = np.zeros((m, m))
+        C = np.zeros((m, m))
+        K = np.zeros((m, m))
+        Cbv = np.zeros((m, nv))
+        Kbv = np.zeros((m, nv))
+        Cvb = np.zeros((nv, m))
+        Kvb = np.zeros((nv, m))
+        pbl = np.zeros(m)
+        L = np.zeros((m, k))
+        for q in range(m):
+            loc[U[u0 + q]] = q
+        for kp in range(ccoff[i], ccoff[i + 1]):
+            ci = c0 + cc[kp, 0]
+            cj = c0 + cc[kp, 1]
+            for a in range(w):
+                da = dofs_e[ci, a]
+                if da < 0:
+                    continue
+                la = loc[da]
+                for b in range(w):
+                    db = dofs_e[cj, b]
+                    if db < 0:
+                        continue
+                    lb = loc[db]
+                    M[la, lb] += mbb[kp, a, b]
+                    C[la, lb] += cbb[kp, a, b]
+                    K[la, lb] += kbb[kp, a, b]
+        for mp in range(vcoff[i], vcoff[i + 1]):
+            kv = vc[mp, 0]
+            cj = c0 + vc[mp, 1]
+            for a in range(w):
+                da = dofs_e[cj, a]
+                if da < 0:
+                    continue
+                la = loc[da]
+                Cbv[la, kv] += cbv[mp, a]
+                Kbv[la, kv] += kbv[mp, a]
+                Cvb[kv, la] += cvb[mp, a]
+                Kvb[kv, la] += kvb[mp, a]
+        j = 0
+        for c in range(c0, coff[i + 1]):
+            touched = False
+            for a in range(w):
+                d = dofs_e[c, a]
+                if d >= 0:
+                    pbl[loc[d]] += pb[c, a]
+                    L[loc[d], j] += N[c, a]
+                    touched = True
+            if touched:
+                j += 1
+        for q in range(m):
+            loc[U[u0 + q]] = -1
+        # the solver's effective blocks
+        for r in range(m):
+            for c in range(m):
+                vals[p] = cM * M[r, c] + cC * C[r, c] + cK * K[r, c]
+                p += 1
+        for r in range(m):
+            for c in range(nv):
+                vals[p] = cC * Cbv[r, c] + cK * Kbv[r, c]
+                p += 1
+        for r in range(nv):
+            for c in range(m):
+                vals[p] = cC * Cvb[r, c] + cK * Kvb[r, c]
+                p += 1
+        for r in range(m):
+            for c in range(k):
+                vals[p] = L[r, c]
+                p += 1
+        # right-hand side: the vehicle's load and its rows/columns of M·hM + C·hC + K·hK
+        for r in range(m):
+            acc = 0.0
+            for c in range(m):
+                dc = U[u0 + c]
+                if skip_k:
+                    acc += M[r, c] * hM[dc] + C[r, c] * hC[dc]
+                else:
+                    acc += M[r, c] * hM[dc] + C[r, c] * hC[dc] + K[r, c] * hK[dc]
+            for c in range(nv):
+                if skip_k:
+                    acc += Cbv[r, c] * hC[off + c]
+                else:
+                    acc += Cbv[r, c] * hC[off + c] + Kbv[r, c] * hK[off + c]
+            out[U[u0 + r]] += acc
+            P[U[u0 + r]] += pbl[r]
+        mo = mvoff[i]
+        po = nvoff[i]
+        for r in range(nv):
+            acc = 0.0
+            for c in range(nv):
+                e = mo + r * nv + c
+                if skip_k:
+                    acc += Mv[e] * hM[off + c] + Cv[e] * hC[off + c]
+                else:
+                    acc += Mv[e] * hM[off + c] + Cv[e] * hC[off + c] + Kv[e] * hK[off + c]
+            for c in range(m):
+                dc = U[u0 + c]
+                if skip_k:
+                    acc += Cvb[r, c] * hC[dc]
+                else:
+                    acc += Cvb[r, c] * hC[dc] + Kvb[r, c] * hK[dc]
+            out[off + r] += acc
+            P[off + r] += pv[po + r]
+    # the stamp buffers are zero whenever a stamp starts (as _zero left them)
+    mbb[...] = 0.0
+    cbb[...] = 0.0
+    kbb[...] = 0.0
+    cbv[...] = 0.0
+    kbv[...] = 0.0
+    cvb[...] = 0.0
+    kvb[...] = 0.0
+    pb[...] = 0.0
+    pv[...] = 0.0
+    return U, vals, meta
+
+
+@njit(cache=True)
+def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, nvs, Fst, Kvc,
+                  Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F):  # pragma: no cover - compiled
+    """Contact forces of every vehicle into F (see Vehicle.contact_forces / _contact_forces):
+    F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c, with q, q̇ at voff[i] of xu, xv and
+    the bridge at the contacts from xu, xv, xa."""
+    w = dofs.shape[1]
+    for i in range(coff.shape[0] - 1):
+        c0 = coff[i]
+        nc = coff[i + 1] - c0
+        u = uv[i]
+        a = av[i]
+        off = voff[i]
+        nv = nvs[i]
+        Z = np.empty(nc)
+        Zd = np.empty(nc)
+        Zdd = np.empty(nc)
+        for ii in range(nc):
+            c = c0 + ii
+            s0 = 0.0
+            s1 = 0.0
+            s2 = 0.0
+            for kk in range(w):
+                dk = dofs[c, kk]
+                if dk >= 0:
+                    gu, gv, ga = xu[dk], xv[dk], xa[dk]
+                    s0 += N[c, kk] * gu
+                    s1 += N[c, kk] * gv + u * dN[c, kk] * gu
+                    s2 += (N[c, kk] * ga + 2 * u * dN[c, kk] * gv
+                           + (u * u * d2N[c, kk] + a * dN[c, kk]) * gu)
+            Z[ii] = s0 + r[c]
+            Zd[ii] = s1 + u * dr[c]
+            Zdd[ii] = s2 + a * dr[c] + u * u * d2r[c]
+        kv0 = kvoff[i]
+        kc0 = kcoff[i]
+        for j in range(nc):
+            acc = Fst[c0 + j]
+            for kk in range(nv):
+                acc += Kvc[kv0 + kk * nc + j] * xu[off + kk] + Cvc[kv0 + kk * nc + j] * xv[off + kk]
+            for ii in range(nc):
+                acc += Kcc[kc0 + j * nc + ii] * Z[ii] + Ccc[kc0 + j * nc + ii] * Zd[ii]
+            F[c0 + j] = acc + Mc[c0 + j] * Zdd[j]
+
+
+@njit(cache=True)
+def _all_finite(u, v, a):  # pragma: no cover - compiled
+    """True when every entry of u, v and a is finite (no NaN/Inf)."""
+    for i in range(u.shape[0]):
+        if not np.isfinite(u[i]):
+            return False
+    for i in range(v.shape[0]):
+        if not np.isfinite(v[i]):
+            return False
+    for i in range(a.shape[0]):
+        if not np.isfinite(a[i]):
+            return False
+    return True
+
+
+def _offsets(sizes) -> np.ndarray:
+    return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
+
+
+class _Fleet:
+    """Vehicles sharing one lane and one roughness profile, evaluated together each step.
+
+    ``index`` are the vehicles' positions in the system. The contact kinematics of the last
+    evaluated time stay in the fleet's buffers (``t``) until the next evaluation.
+    """
+
+    def __init__(self, vehicles, index, state_offsets, nb: int):
+        vs = self.vehicles = list(vehicles)
+        self.nb = int(nb)
+        self.index = list(index)
+        self.batched = len(vs) >= 2   # one vehicle: its own contact_state (same values)
+        w = self.w = vs[0].w
+        ncs = [v.nc for v in vs]
+        nvs = [v.nv for v in vs]
+        self.nvs_list = nvs
+        self.coff = _offsets(ncs)
+        nct = self.nct = int(self.coff[-1])
+        self.nvs = np.array(nvs, np.int64)
+        self.nvoff = _offsets(nvs)
+        self.voff = np.array(state_offsets, np.int64)
+        self.start = np.array([v.start for v in vs], float)
+        self.direction = np.array([float(v.direction) for v in vs])
+        law = [v.speed for v in vs]
+        self.tb = np.concatenate([np.asarray(s.t_breaks, float) for s in law])
+        self.ub = np.concatenate([np.asarray(s.u_breaks, float) for s in law])
+        self.db = np.concatenate([np.asarray(s.d_breaks, float) for s in law])
+        self.acc = np.concatenate([np.asarray(s.accel, float) for s in law] + [np.zeros(0)])
+        self.lo = _offsets([len(s.t_breaks) for s in law])
+        self.ao = _offsets([len(s.accel) for s in law])
+        # the same expressions as Vehicle._positions
+        self.sgncx = np.concatenate([v.direction * v.cx for v in vs])
+        self.e = np.concatenate([v.offset + v.direction * v.cy for v in vs])
+        self.track = np.concatenate([v.track for v in vs]).astype(np.int64)
+        self.sgn = np.concatenate([np.full(v.nc, float(v.direction)) for v in vs])
+        self.ones = [np.ones(v.nc) for v in vs]
+        # contact buffers (the kinematics at time self.t) and each vehicle's views of them
+        self.dofs = np.full((nct, w), -1, np.int64)
+        self.dofs_e = np.full((nct, w), -1, np.int64)
+        self.N, self.dN, self.d2N = (np.zeros((nct, w)) for _ in range(3))
+        self.r, self.dr, self.d2r = (np.zeros(nct) for _ in range(3))
+        self.s = np.zeros(nct)
+        self.uv = np.zeros(len(vs))
+        self.av = np.zeros(len(vs))
+        self.t = None
+        # stamp outputs of all vehicles, concatenated (each vehicle's stamp writes its views)
+        npair = [len(v.cc_pairs) for v in vs]
+        nvc = [len(v.vc_pairs) for v in vs]
+        self.ccoff, self.vcoff = _offsets(npair), _offsets(nvc)
+        self.cc = np.ascontiguousarray(np.concatenate([v.cc_pairs for v in vs]), np.int64)
+        self.vc = np.ascontiguousarray(np.concatenate([v.vc_pairs for v in vs]), np.int64)
+        P, Q = int(self.ccoff[-1]), int(self.vcoff[-1])
+        self.mbb, self.cbb, self.kbb = (np.zeros((P, w, w)) for _ in range(3))
+        self.cbv, self.kbv, self.cvb, self.kvb = (np.zeros((Q, w)) for _ in range(4))
+        self.pb = np.zeros((nct, w))
+        self.pv = np.zeros(int(self.nvoff[-1]))
+        self.Mv, self.Cv, self.Kv = (np.concatenate([np.ascontiguousarray(getattr(v, n), float)
+                                                     .ravel() for v in vs] + [np.zeros(0)])
+                                     for n in ("Mv", "Cv", "Kv"))
+        self.mvoff = _offsets([n * n for n in nvs])
+        self.stamp_args = []
+        for i, v in enumerate(vs):
+            a, b = int(self.coff[i]), int(self.coff[i + 1])
+            pa, pz = int(self.ccoff[i]), int(self.ccoff[i + 1])
+            qa, qz = int(self.vcoff[i]), int(self.vcoff[i + 1])
+            va, vz = int(self.nvoff[i]), int(self.nvoff[i + 1])
+            head = (v.p, self.dofs_e[a:b], self.N[a:b], self.dN[a:b], self.d2N[a:b])
+            tail = (self.r[a:b], self.dr[a:b], self.d2r[a:b], self.mbb[pa:pz], self.cbb[pa:pz],
+                    self.kbb[pa:pz], self.cbv[qa:qz], self.kbv[qa:qz], self.cvb[qa:qz],
+                    self.kvb[qa:qz], self.pb[a:b], self.pv[va:vz])
+            self.stamp_args.append((v.module.stamp, head, tail))
+        self.views = [tuple(x[int(self.coff[i]): int(self.coff[i + 1])]
+                            for x in (self.dofs, self.N, self.dN, self.d2N, self.r, self.dr,
+                                      self.d2r)) for i in range(len(vs))]
+        # contact-force data (compiled path when every Mc is a vector, as generated modules give)
+        self.fast_forces = all(np.ndim(v.Mc) == 1 for v in vs)
+        if self.fast_forces:
+            self.Fst = np.concatenate([np.asarray(v.Fst, float) for v in vs])
+            self.Mc = np.concatenate([np.asarray(v.Mc, float) for v in vs])
+            self.Kvc, self.Cvc = (np.concatenate([np.ascontiguousarray(getattr(v, n), float)
+                                                  .ravel() for v in vs] + [np.zeros(0)])
+                                  for n in ("Kvc", "Cvc"))
+            self.Kcc, self.Ccc = (np.concatenate([np.ascontiguousarray(getattr(v, n), float)
+                                                  .ravel() for v in vs]) for n in ("Kcc", "Ccc"))
+            self.kvoff = _offsets([v.nv * v.nc for v in vs])
+            self.kcoff = _offsets([v.nc * v.nc for v in vs])
+        self.lifted = np.zeros(nct, bool)
+
+    def evaluate(self, t: float) -> None:
+        """Contact kinematics of every vehicle at t into the buffers (nothing if already there).
+
+        One lane-shape and one roughness call for the fleet; if either raises, each vehicle's
+        own ``contact_state`` is used instead, which raises with that vehicle's context."""
+        if self.t == t:
+            return
+        self.t = None
+        if self.batched:
+            try:
+                _fleet_positions(t, self.start, self.direction, self.tb, self.acc, self.ub,
+                                 self.db, self.lo, self.ao, self.sgncx, self.coff, self.s,
+                                 self.uv, self.av)
+                lane, rough = self.vehicles[0].lane, self.vehicles[0].roughness
+                dofs, N, dN, d2N = lane.shape(self.s, self.e)
+                r, dr, d2r = rough.evaluate(self.s, self.track)
+                _fleet_fill(self.sgn, np.asarray(dofs), np.asarray(N), np.asarray(dN),
+                            np.asarray(d2N), np.asarray(r, float), np.asarray(dr, float),
+                            np.asarray(d2r, float), self.dofs, self.dofs_e, self.N, self.dN,
+                            self.d2N, self.r, self.dr, self.d2r)
+                self.t = t
+                return
+            except Exception:  # noqa: BLE001 - the per-vehicle path raises it with context
+                pass
+        a = 0
+        for i, v in enumerate(self.vehicles):
+            cs = v.contact_state(t)
+            b = a + v.nc
+            _fleet_fill(self.ones[i], np.asarray(cs.dofs), np.asarray(cs.N), np.asarray(cs.dN),
+                        np.asarray(cs.d2N), np.asarray(cs.r, float), np.asarray(cs.dr, float),
+                        np.asarray(cs.d2r, float), self.dofs[a:b], self.dofs_e[a:b],
+                        self.N[a:b], self.dN[a:b], self.d2N[a:b], self.r[a:b], self.dr[a:b],
+                        self.d2r[a:b])
+            self.uv[i] = cs.u
+            self.av[i] = cs.a
+            a = b
+        self.t = t
+
+    def blocks(self, t, coefficients, skip_k, hK, hC, hM, apply_out, P, loc, out) -> None:
+        """Solver blocks of every vehicle at t into ``out`` (by system index); adds the
+        vehicles' terms of M·hM + C·hC + K·hK into ``apply_out`` and their load into ``P``."""
+        self.evaluate(t)
+        uv, av = self.uv.tolist(), self.av.tolist()
+        try:
+            for i, (stamp, head, tail) in enumerate(self.stamp_args):
+                v = self.vehicles[i]
+                c0 = time.perf_counter()
+                stamp(*head, uv[i], av[i], *tail)
+                v.kernel_time += time.perf_counter() - c0
+        except BaseException:
+            self._zero_stamp_buffers()
+            raise
+        cM, cC, cK = coefficients
+        U, vals, meta = _fleet_step(self.coff, self.dofs_e, self.N, self.cc, self.ccoff, self.vc,
+                                    self.vcoff, self.mbb, self.cbb, self.kbb, self.cbv, self.kbv,
+                                    self.cvb, self.kvb, self.pb, self.pv, self.nvoff, self.Mv,
+                                    self.Cv, self.Kv, self.mvoff, loc, cM, cC, cK, skip_k,
+                                    self.voff, hK, hC, hM, apply_out, P)
+        uo = p = 0
+        for i, (m, k) in enumerate(meta.tolist()):
+            nv = self.nvs_list[i]
+            dofs = U[uo: uo + m]
+            uo += m
+            D = vals[p: p + m * m].reshape(m, m)
+            p += m * m
+            B = vals[p: p + m * nv].reshape(m, nv)
+            p += m * nv
+            C = vals[p: p + nv * m].reshape(nv, m)
+            p += nv * m
+            if m:
+                L = vals[p: p + m * k].reshape(m, k)
+                p += m * k
+            else:
+                L = None
+            out[self.index[i]] = CouplingBlock(dofs, D, B, C, L)
+
+    def _zero_stamp_buffers(self) -> None:
+        for x in (self.mbb, self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb,
+                  self.pb, self.pv):
+            x[...] = 0.0
+
+    def forces(self, state) -> np.ndarray:
+        """Contact forces (Nc total,) of the fleet's vehicles at the state (state.t)."""
+        if not self.fast_forces:
+            return self._forces_per_vehicle(state)
+        self.evaluate(state.t)
+        F = np.empty(self.nct)
+        _fleet_forces(self.coff, self.dofs, self.N, self.dN, self.d2N, self.r, self.dr,
+                      self.d2r, self.uv, self.av, state.u, state.v, state.a, self.voff,
+                      self.nvs, self.Fst, self.Kvc, self.Cvc, self.kvoff, self.Kcc, self.Ccc,
+                      self.kcoff, self.Mc, F)
+        return F
+
+    def _forces_per_vehicle(self, state) -> np.ndarray:
+        out = []
+        nb = self.nb
+        for v, off in zip(self.vehicles, self.voff.tolist()):
+            cs = v.contact_state(state.t)
+            out.append(v.contact_forces(cs, state.u[:nb], state.v[:nb], state.a[:nb],
+                                        state.u[off: off + v.nv], state.v[off: off + v.nv]))
+        return np.concatenate(out) if out else np.zeros(0)
+
+
+# ---------------------------------------------------------------------------------------------
 # Time loop
 # ---------------------------------------------------------------------------------------------
 
@@ -641,6 +1157,11 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     run (``RunLog.complete`` False, the reason names the step and time); results recorded so far
     stay. A tyre whose total force turns tensile is reported once per episode through
     ``warn(message)`` and in ``RunLog.lift_off``.
+
+    Timers (s): ``blocks`` the vehicles' blocks and their part of the right-hand side (contact
+    kinematics, stamps, local and effective blocks, load and coupling terms), ``rhs`` the
+    integrator history and the bridge's M·hM + C·hC (+ K·hK), ``solve`` the linear solver,
+    ``update`` the integrator update; recording and the contact forces at t_{n+1} are the rest.
     """
     log = RunLog()
     coeffs = integ.coefficients
@@ -650,58 +1171,76 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     if lane_dofs is not None:
         solver.prepare(lane_dofs)
     damp = solver.bridge_damping
-    state, steps0 = system.initial_state(t0, damp)
-    lifted = [np.zeros(v.nc, bool) for v in system.vehicles]
+    state, _ = system.initial_state(t0, damp)
+    fleets = system.fleets()
+    nveh = len(system.vehicles)
+    names = [(v.name, v.contact_names) for v in system.vehicles]
 
-    def forces_at(state, steps):
-        ub, uv = system.split(state.u)
-        vb, vv = system.split(state.v)
-        ab, _ = system.split(state.a)
-        out = []
-        for veh, st, q, qd, flag in zip(system.vehicles, steps, uv, vv, lifted):
-            F = veh.contact_forces(st.contacts, ub, vb, ab, q, qd)
+    def forces_at(state):
+        out = [None] * nveh
+        events = []
+        for f in fleets:
+            F = f.forces(state)
             neg = F < 0.0
-            for j in np.flatnonzero(neg & ~flag):
-                log.lift_off.append((state.t, veh.name, veh.contact_names[j], float(F[j])))
-                if warn:
-                    warn(f"lift-off at t = {state.t:.4f} s: vehicle {veh.name}, contact "
-                         f"{veh.contact_names[j]} (total contact force {F[j]:.4g} N is tensile; "
-                         "the linear contact model no longer holds)")
-            flag[:] = neg
-            out.append(F)
+            new = neg & ~f.lifted
+            if new.any():
+                for c in np.flatnonzero(new).tolist():
+                    i = int(np.searchsorted(f.coff, c, side="right")) - 1
+                    events.append((f.index[i], c - int(f.coff[i]), float(F[c])))
+            f.lifted[:] = neg
+            for i, vi in enumerate(f.index):
+                out[vi] = F[f.coff[i]: f.coff[i + 1]]
+        for vi, j, Fj in sorted(events):
+            name, cnames = names[vi]
+            log.lift_off.append((state.t, name, cnames[j], Fj))
+            if warn:
+                warn(f"lift-off at t = {state.t:.4f} s: vehicle {name}, contact "
+                     f"{cnames[j]} (total contact force {Fj:.4g} N is tensile; "
+                     "the linear contact model no longer holds)")
         return out
 
     if record:
-        record(0, state, forces_at(state, steps0))
+        record(0, state, forces_at(state))
     t_blocks = t_rhs = t_solve = t_update = 0.0
-    nb = system.nb
+    nb, size = system.nb, system.size
+    Mb, Kb = system.Mb, system.Kb
+    skip_k = not integ.needs_hK
+    vsl = [slice(o, o + v.nv) for o, v in zip(system.offsets, system.vehicles)]
+    loc = system._loc
     for step in range(n_steps):
         t_n = t0 + step * integ.dt
         plan = integ.plan(t_n)
         c0 = time.perf_counter()
-        steps = system.blocks(plan.t_eval)
-        if plan.load_times == (plan.t_eval,):
-            P = plan.load_weights[0] * system.load(steps)
-        else:
-            P = sum(w * system.load(steps if ti == plan.t_eval else system.blocks(ti))
-                    for ti, w in zip(plan.load_times, plan.load_weights))
-        c1 = time.perf_counter()
         hM, hC, hK = integ.history(state)
-        rhs = P + system.apply(steps, hK if integ.needs_hK else None, hC, hM, damp)
+        out = np.zeros(size)
+        rb = Mb @ hM[:nb] + damp(hC[:nb])
+        if not skip_k:
+            rb += Kb @ hK[:nb]
+        out[:nb] = rb
+        c1 = time.perf_counter()
+        blocks = [None] * nveh
+        P = np.zeros(size)
+        for f in fleets:
+            f.blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc, blocks)
+        # rhs = P̃ + M·hM + C·hC + K·hK; the load at t_eval came with the blocks, a load at
+        # other times (HHT-α with an interpolated load) comes through the general path
+        if plan.load_times == (plan.t_eval,):
+            rhs = plan.load_weights[0] * P + out
+        else:
+            rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
+                      for ti, w in zip(plan.load_times, plan.load_weights)) + out
         c2 = time.perf_counter()
-        x_b, x_v = solver.solve(system.solver_blocks(steps, coeffs), rhs[:nb],
-                                [rhs[o: o + v.nv] for o, v in zip(system.offsets, system.vehicles)])
+        x_b, x_v = solver.solve(blocks, rhs[:nb], [rhs[s] for s in vsl])
         c3 = time.perf_counter()
         x = np.concatenate([x_b] + list(x_v))
         state = integ.update(state, x)
         state = State(t0 + (step + 1) * integ.dt, state.u, state.v, state.a)
         c4 = time.perf_counter()
-        t_blocks += c1 - c0
-        t_rhs += c2 - c1
+        t_blocks += c2 - c1
+        t_rhs += c1 - c0
         t_solve += c3 - c2
         t_update += c4 - c3
-        if not (np.all(np.isfinite(state.u)) and np.all(np.isfinite(state.v))
-                and np.all(np.isfinite(state.a))):
+        if not _all_finite(state.u, state.v, state.a):
             log.complete = False
             log.stop_reason = (f"non-finite response (NaN or Inf) at step {step + 1}, "
                                f"t = {state.t:.6g} s; results up to t = {state.t - integ.dt:.6g} s "
@@ -709,7 +1248,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             break
         log.steps_done = step + 1
         if record:
-            record(step + 1, state, forces_at(state, _contact_steps(system, state.t)))
+            record(step + 1, state, forces_at(state))
         if progress:
             progress(step + 1, n_steps)
     log.timers = {"blocks": t_blocks, "rhs": t_rhs, "solve": t_solve, "update": t_update,
@@ -724,20 +1263,6 @@ def _ZERO(n, _cache={}):
     if z is None:
         z = _cache[n] = np.zeros(n)
     return z
-
-
-class _ContactOnly:
-    """Blocks stand-in holding only contact kinematics (for contact forces at t_{n+1})."""
-
-    __slots__ = ("contacts",)
-
-    def __init__(self, contacts):
-        self.contacts = contacts
-
-
-def _contact_steps(system: CoupledSystem, t: float):
-    system.prefetch(t)
-    return [_ContactOnly(v.contact_state(t)) for v in system.vehicles]
 
 
 def _lane_dofs(system: CoupledSystem):

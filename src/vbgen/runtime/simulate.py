@@ -19,6 +19,7 @@ import warnings as _warnings
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 
 from .results import UNITS, Results, impact_factor
 
@@ -109,24 +110,23 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     coff = np.cumsum([0] + [v.nc for v in sc.vehicles])
     nb = system.nb
 
+    # recording in two compiled calls per step: the output rows (the CSR products of Cout,
+    # in scipy's summation order) with the vehicle DOFs, and the static companion gathered
+    # from every contact at once
+    c_ptr, c_idx, c_val = (np.ascontiguousarray(x) for x in (Cout.indptr, Cout.indices, Cout.data))
+    c_ptr, c_idx = c_ptr.astype(np.int64), c_idx.astype(np.int64)
+    c_val = c_val.astype(np.float64)
+    if W is not None:
+        W = np.ascontiguousarray(W, dtype=np.float64)
+
     def record(k, state, forces):
-        ub = state.u[:nb]
-        if outs:
-            arr["bd"][k] = Cout @ ub
-            arr["bv"][k] = Cout @ state.v[:nb]
-            arr["ba"][k] = Cout @ state.a[:nb]
-            if W is not None:
-                rs = np.zeros(len(outs))
-                for veh in sc.vehicles:
-                    cs = veh.contact_state(state.t)
-                    m = cs.dofs >= 0
-                    if m.any():
-                        f = -(cs.N * veh.Fst[:, None])[m]
-                        rs += f @ W[cs.dofs[m]]
-                arr["bs"][k] = rs
-        arr["vd"][k] = state.u[nb:]
-        arr["vv"][k] = state.v[nb:]
-        arr["va"][k] = state.a[nb:]
+        _record_rows(k, state.u, state.v, state.a, nb, c_ptr, c_idx, c_val, arr["bd"],
+                     arr["bv"], arr["ba"], arr["vd"], arr["vv"], arr["va"])
+        if W is not None:
+            rs = arr["bs"][k]
+            rs[:] = 0.0
+            for dofs, N, fst in system.contact_shapes(state.t):
+                _static_add(dofs, N, fst, W, rs)
         if nct:
             arr["cf"][k] = np.concatenate(forces)
 
@@ -259,3 +259,42 @@ def _summary(sc, times, arr, log, lin, wall):
     if not log.complete:
         summary["error"] = log.stop_reason
     return summary
+
+
+@njit(cache=True)
+def _record_rows(k, u, v, a, nb, ptr, idx, val, bd, bv, ba, vd, vv, va
+                 ):  # pragma: no cover - compiled
+    """Row k of the recorded histories: Cout·u_b, Cout·v_b, Cout·a_b (CSR, summed in index
+    order like scipy's product) and the vehicle DOFs u[nb:], v[nb:], a[nb:]."""
+    for i in range(ptr.shape[0] - 1):
+        su = 0.0
+        sv = 0.0
+        sa = 0.0
+        for jj in range(ptr[i], ptr[i + 1]):
+            j = idx[jj]
+            c = val[jj]
+            su += c * u[j]
+            sv += c * v[j]
+            sa += c * a[j]
+        bd[k, i] = su
+        bv[k, i] = sv
+        ba[k, i] = sa
+    for j in range(u.shape[0] - nb):
+        vd[k, j] = u[nb + j]
+        vv[k, j] = v[nb + j]
+        va[k, j] = a[nb + j]
+
+
+@njit(cache=True)
+def _static_add(dofs, N, fst, W, out):  # pragma: no cover - compiled
+    """out += Σ over contacts on the bridge of the static contact load −N·Fst times the rows
+    W[dofs] (W = K⁻¹ cᵀ): the static companion R_s = c·K⁻¹·f(t) without forming f."""
+    n, w = dofs.shape
+    no = W.shape[1]
+    for i in range(n):
+        for a in range(w):
+            d = dofs[i, a]
+            if d >= 0:
+                f = -(N[i, a] * fst[i])
+                for o in range(no):
+                    out[o] += f * W[d, o]
