@@ -238,3 +238,29 @@ def test_fast_low_rank_path_matches_reference(mode):
     xa = stack(*ref.solve(lowrank, r_b, r_v))
     xb = stack(*fast.solve(lowrank, r_b, r_v))
     assert np.linalg.norm(xb - xa) <= 1e-8 * np.linalg.norm(xa)
+
+
+@pytest.mark.parametrize("case", ["full", "dependent", "more_contacts_than_dofs", "nearly"])
+def test_condensed_factor_reproduces_S(case):
+    """F Q = S = D − B A_vv⁻¹ C (formed here densely) for every kind of contact factor L: full
+    column rank, a repeated column, more contacts than DOFs (five axles on one element), and
+    two nearly parallel columns."""
+    from vbgen.runtime.solvers import _condense_lowrank
+    rng = np.random.default_rng(11)
+    m, k, nv = {"more_contacts_than_dofs": (4, 6, 5)}.get(case, (12, 5, 7))
+    L = rng.normal(size=(m, k))
+    if case == "dependent":
+        L[:, 3] = 2.0 * L[:, 1]
+    if case == "nearly":
+        L[:, 4] = L[:, 0] + 1e-7 * rng.normal(size=m)
+    D = L @ rng.normal(size=(k, m))
+    B = L @ rng.normal(size=(k, nv))
+    C = rng.normal(size=(nv, m))
+    A = rng.normal(size=(nv, nv)) + 5 * np.eye(nv)
+    Ainv = np.linalg.inv(A)
+    rv = rng.normal(size=nv)
+    F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv)
+    S = D - B @ np.linalg.solve(A, C)
+    assert F.shape == (m, k) and Q.shape == (k, m)
+    assert np.allclose(F @ Q, S, rtol=0, atol=1e-9 * np.abs(S).max())
+    assert np.allclose(br, B @ np.linalg.solve(A, rv), rtol=0, atol=1e-12 * np.abs(br).max())

@@ -472,19 +472,19 @@ def _c(a) -> np.ndarray:
 
 @njit(cache=True)
 def _condense_lowrank(Ainv, D, B, C, L, rv):  # pragma: no cover - compiled
-    """(Q, B A_vv⁻¹ r_v) of one vehicle: Q = L⁺ S with S = D − B A_vv⁻¹ C (S = L Q exactly, as
-    S's columns lie in range L).
+    """(F, Q, B A_vv⁻¹ r_v) of one vehicle with S = D − B A_vv⁻¹ C = F Q exactly (S's columns
+    lie in range L): F (m, k) spans range L and Q = F⁺ S (k, m).
 
-    Evaluated as Q = L⁺D − ((L⁺B) A_vv⁻¹) C, k rows at a time (k = contacts ≪ m = DOFs
-    touched): half the operations of forming S first. L⁺ = R⁻¹Qᵀ from a QR of L when L has
-    full column rank; the SVD pseudo-inverse when it has not (e.g. left and right wheels on a
-    2D beam lane have the same shape vector) or is close to it.
+    F = L and F⁺ = L⁺ = R⁻¹Qᵀ (Gram–Schmidt) when L has full column rank, keeping L's few
+    non-zeros for the Woodbury products. When it has not — more axles on one element than the
+    element has DOFs, or left and right wheels with the same shape vector on a 2D beam — or is
+    close to it, F is an orthonormal basis of range L (the dependent columns dropped, F⁺ = Fᵀ,
+    no conditioning lost) padded with zero columns to k. Q is evaluated as
+    F⁺D − ((F⁺B) A_vv⁻¹) C: half the operations of forming S first.
     """
     m, k = L.shape
     nv = Ainv.shape[0]
-    Pinv = _pinv_tall(L)
-    if Pinv.shape[0] == 0:               # rank-deficient or nearly so: the SVD's pseudo-inverse
-        Pinv = np.linalg.pinv(L)
+    F, Pinv = _range_factor(L)
     # explicit loops, inner index contiguous: for these sizes (k ≈ 10, m ≈ 30, nv ≈ 17) they
     # beat BLAS calls, whose fixed cost is most of the time
     PB = np.zeros((k, nv))
@@ -522,26 +522,33 @@ def _condense_lowrank(Ainv, D, B, C, L, rv):  # pragma: no cover - compiled
         for c in range(nv):
             acc += B[r, c] * ar[c]
         br[r] = acc
-    return Q, br
+    return F, Q, br
 
 
 @njit(cache=True)
-def _pinv_tall(L):  # pragma: no cover - compiled
-    """L⁺ = R⁻¹Qᵀ of a tall L (m ≥ k) by Gram–Schmidt with one re-orthogonalisation (stable
-    to round-off for these small, well-scaled shape matrices); an empty (0, m) array when L
-    is rank-deficient or nearly so (R's diagonal below 1e-8 of its largest), for the caller's
-    SVD fallback."""
+def _range_factor(L):  # pragma: no cover - compiled
+    """(F, F⁺) for ``_condense_lowrank``: (L, L⁺) when L (m, k) has full column rank and is
+    not close to losing it (Gram–Schmidt's R diagonal above 1e-4 of its largest, so L⁺
+    amplifies round-off by at most ~1e4); otherwise an orthonormal basis of range L padded
+    with zero columns to k, and its transpose (columns whose residual falls below 1e-10 of
+    their own norm are dependent and dropped). Gram–Schmidt runs twice per column, which keeps
+    the basis orthonormal to round-off."""
     m, k = L.shape
-    if m < k:
-        return np.zeros((0, m))
-    Qm = np.zeros((k, m))                # rows: orthonormal columns of Q
+    Qm = np.zeros((k, m))                # rows: orthonormal columns of the basis
     R = np.zeros((k, k))
     v = np.empty(m)
+    kept = 0
+    full = m >= k
+    dmax = 0.0
+    dmin = np.inf
     for j in range(k):
+        cn = 0.0
         for r in range(m):
             v[r] = L[r, j]
-        for _ in range(2):               # Gram–Schmidt, twice
-            for i in range(j):
+            cn += v[r] * v[r]
+        cn = np.sqrt(cn)
+        for _ in range(2):
+            for i in range(kept):
                 acc = 0.0
                 for r in range(m):
                     acc += Qm[i, r] * v[r]
@@ -552,38 +559,44 @@ def _pinv_tall(L):  # pragma: no cover - compiled
         for r in range(m):
             nrm += v[r] * v[r]
         nrm = np.sqrt(nrm)
-        R[j, j] = nrm
-        if nrm > 0.0:
+        if nrm > 1e-10 * cn and nrm > 0.0:
+            R[kept, j] = nrm
             for r in range(m):
-                Qm[j, r] = v[r] / nrm
-    dmax = 0.0
-    dmin = np.inf
-    for i in range(k):
-        dmax = max(dmax, abs(R[i, i]))
-        dmin = min(dmin, abs(R[i, i]))
-    if not dmin > 1e-8 * dmax:
-        return np.zeros((0, m))
-    for i in range(k - 1, -1, -1):       # back substitution R L⁺ = Qᵀ
-        for c in range(i + 1, k):
-            rc = R[i, c]
-            if rc != 0.0:
-                for r in range(m):
-                    Qm[i, r] -= rc * Qm[c, r]
+                Qm[kept, r] = v[r] / nrm
+            dmax = max(dmax, nrm)
+            dmin = min(dmin, nrm)
+            kept += 1
+        else:
+            full = False
+    if full and kept == k and dmin > 1e-4 * dmax:
+        # L⁺ = R⁻¹ Qᵀ by back substitution (R upper triangular, k × k)
+        P = Qm.copy()
+        for i in range(k - 1, -1, -1):
+            for c in range(i + 1, k):
+                rc = R[i, c]
+                if rc != 0.0:
+                    for r in range(m):
+                        P[i, r] -= rc * P[c, r]
+            for r in range(m):
+                P[i, r] /= R[i, i]
+        return L.copy(), P
+    F = np.zeros((m, k))
+    for i in range(kept):
         for r in range(m):
-            Qm[i, r] /= R[i, i]
-    return Qm
+            F[r, i] = Qm[i, r]
+    return F, Qm                         # rows ≥ kept of Qm are zero: padding
 
 
 @njit(cache=True)
 def _condense_into(Ainv, D, B, C, L, rv, loc, col, dofs, Lf, Qf, rhs):  # pragma: no cover
     """One vehicle's share of the low-rank system, written in place: Lf[loc, col:col+k] = L,
     Qf[col:col+k, loc] = L⁺ S and rhs[dofs] −= B A_vv⁻¹ r_v (``dofs`` unique)."""
-    Q, br = _condense_lowrank(Ainv, D, B, C, L, rv)
+    F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv)
     m, k = L.shape
     for a in range(m):
         la = loc[a]
         for j in range(k):
-            Lf[la, col + j] = L[a, j]
+            Lf[la, col + j] = F[a, j]
             Qf[col + j, la] = Q[j, a]
         rhs[dofs[a]] -= br[a]
 
@@ -646,11 +659,11 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
         oB += m * n
         oC += n * m
         oL += m * k
-        Q, br = _condense_lowrank(Ainv, D, B, C, L, rv[rv_off[v]: rv_off[v + 1]])
+        F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv[rv_off[v]: rv_off[v + 1]])
         for r in range(m):
             lr = loc[at + r]
             for j in range(k):
-                Lf[lr, col + j] = L[r, j]
+                Lf[lr, col + j] = F[r, j]
                 Qf[col + j, lr] = Q[j, r]
             rhs[dofs[at + r]] -= br[r]
         at += m
