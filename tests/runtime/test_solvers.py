@@ -264,3 +264,34 @@ def test_condensed_factor_reproduces_S(case):
     assert F.shape == (m, k) and Q.shape == (k, m)
     assert np.allclose(F @ Q, S, rtol=0, atol=1e-9 * np.abs(S).max())
     assert np.allclose(br, B @ np.linalg.solve(A, rv), rtol=0, atol=1e-12 * np.abs(br).max())
+
+
+@pytest.mark.parametrize("all_off", [False, True])
+def test_packed_blocks_path_matches_reference(all_off):
+    """solve_packed (flat arrays, no per-vehicle objects) equals the reference's solve of the
+    same blocks, for the fast solver's own path and for the base class's unpacking (reference);
+    with every vehicle off the bridge too."""
+    from vbgen.runtime.solvers import PackedBlocks
+    rng = np.random.default_rng(21)
+    M, C, K = random_bridge(rng)
+    n = M.shape[0]
+    A_vv, blocks, r_v = random_vehicles(rng, n)
+    lowrank = []
+    for blk, A in zip(blocks, A_vv):
+        m, nv = len(blk.dofs), A.shape[0]
+        if m == 0 or all_off:
+            lowrank.append(CouplingBlock.empty(nv))
+            continue
+        L = rng.normal(size=(m, 3))
+        lowrank.append(CouplingBlock(blk.dofs, L @ (1e4 * rng.normal(size=(3, m))),
+                                     L @ (1e3 * rng.normal(size=(3, nv))), blk.C, L))
+    r_b = rng.normal(size=n)
+    ref, fast = ReferenceSolver(), FastSolver()
+    for s in (ref, fast):
+        s.setup(M, C, K, COEFFS, A_vv)
+    packed = PackedBlocks.from_blocks(lowrank)
+    rv_flat = np.concatenate(r_v)
+    xa = stack(*ref.solve(lowrank, r_b, r_v))
+    for s in (fast, ref):
+        xb = stack(*s.solve_packed(packed, r_b, rv_flat))
+        assert np.linalg.norm(xb - xa) <= 1e-10 * np.linalg.norm(xa)

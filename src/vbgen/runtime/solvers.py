@@ -49,6 +49,7 @@ from .sparse_lu import SparseLU, is_symmetric
 
 __all__ = [
     "CouplingBlock",
+    "PackedBlocks",
     "LinearSolver",
     "ReferenceSolver",
     "FastSolver",
@@ -80,6 +81,62 @@ class CouplingBlock:
     def empty(cls, nv: int) -> "CouplingBlock":
         """A block for a vehicle that touches no bridge DOF."""
         return cls(np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, nv)), np.zeros((nv, 0)))
+
+
+@dataclass
+class PackedBlocks:
+    """The active vehicles' :class:`CouplingBlock` data in flat arrays, for
+    :meth:`LinearSolver.solve_packed` (one compiled pass over all vehicles instead of one object
+    per vehicle). ``vidx`` are the active vehicles' indices (ascending), ``m_sz``/``k_sz`` their
+    numbers of bridge DOFs and contacts on the bridge; ``dofs`` (Σm) and the C-ordered
+    ``D`` (Σm²), ``B`` (Σm·nv), ``C`` (Σnv·m), ``L`` (Σm·k) are concatenated in that order."""
+
+    vidx: np.ndarray
+    m_sz: np.ndarray
+    k_sz: np.ndarray
+    dofs: np.ndarray
+    D: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    L: np.ndarray
+
+    @classmethod
+    def from_blocks(cls, blocks, active=None) -> "PackedBlocks":
+        """Pack the blocks of vehicles ``active`` (default: those touching the bridge; each
+        must carry its factor L)."""
+        if active is None:
+            active = [i for i, b in enumerate(blocks) if len(b.dofs)]
+        blk = [blocks[i] for i in active]
+        if not blk:
+            z = np.zeros(0)
+            e = np.zeros(0, np.int64)
+            return cls(e, e, e, e, z, z, z, z)
+        return cls(np.asarray(active, np.int64),
+                   np.array([len(b.dofs) for b in blk], np.int64),
+                   np.array([b.L.shape[1] for b in blk], np.int64),
+                   np.concatenate([np.asarray(b.dofs, np.int64) for b in blk]),
+                   np.concatenate([_c(b.D).ravel() for b in blk]),
+                   np.concatenate([_c(b.B).ravel() for b in blk]),
+                   np.concatenate([_c(b.C).ravel() for b in blk]),
+                   np.concatenate([_c(b.L).ravel() for b in blk]))
+
+    def blocks(self, nv) -> list:
+        """Back to one :class:`CouplingBlock` per vehicle (``nv``: every vehicle's DOF count)."""
+        out = [CouplingBlock.empty(int(n)) for n in nv]
+        at = oD = oB = oC = oL = 0
+        for i, m, k in zip(self.vidx, self.m_sz, self.k_sz):
+            n = int(nv[i])
+            out[i] = CouplingBlock(self.dofs[at: at + m],
+                                   self.D[oD: oD + m * m].reshape(m, m),
+                                   self.B[oB: oB + m * n].reshape(m, n),
+                                   self.C[oC: oC + n * m].reshape(n, m),
+                                   self.L[oL: oL + m * k].reshape(m, k))
+            at += m
+            oD += m * m
+            oB += m * n
+            oC += n * m
+            oL += m * k
+        return out
 
 
 @dataclass
@@ -141,6 +198,14 @@ class LinearSolver:
     def solve(self, blocks, r_b, r_v):  # pragma: no cover - overridden
         """Solve one step's coupled system."""
         raise NotImplementedError
+
+    def solve_packed(self, packed: "PackedBlocks", r_b, r_v_flat):
+        """:meth:`solve` with the blocks packed (:class:`PackedBlocks`) and the vehicles'
+        right-hand sides concatenated; solvers without a packed path unpack."""
+        nv = [A.shape[0] for A in self.A_vv]
+        off = np.concatenate([[0], np.cumsum(nv)]).astype(int)
+        r_v = [np.asarray(r_v_flat[a:b], float) for a, b in zip(off[:-1], off[1:])]
+        return self.solve(packed.blocks(nv), r_b, r_v)
 
     # -- helpers ----------------------------------------------------------------------------
     def _check(self, blocks, r_v) -> None:
@@ -422,19 +487,32 @@ class FastSolver(LinearSolver):
         return x_b, x_v
 
     def _solve_packed(self, blocks, active, rhs, r_v, t0):
-        """The usual step (every active vehicle with its contact factor L) in three compiled
-        calls over all vehicles at once: the low-rank system, the Woodbury correction, the
-        vehicles' back substitution — between them the one solve pair and the partial ones."""
-        blk = [blocks[i] for i in active]
-        m_sz = np.array([len(b.dofs) for b in blk], np.int64)
-        k_sz = np.array([b.L.shape[1] for b in blk], np.int64)
-        vidx = np.asarray(active, np.int64)
-        dofs = np.concatenate([np.asarray(b.dofs, np.int64) for b in blk])
-        Dflat = np.concatenate([_c(b.D).ravel() for b in blk])
-        Bflat = np.concatenate([_c(b.B).ravel() for b in blk])
-        Cflat = np.concatenate([_c(b.C).ravel() for b in blk])
-        Lflat = np.concatenate([_c(b.L).ravel() for b in blk])
+        """The usual step (every active vehicle with its contact factor L): pack the blocks
+        and take :meth:`solve_packed`'s path."""
+        packed = PackedBlocks.from_blocks(blocks, active)
         rv = np.concatenate([np.asarray(r, float) for r in r_v]) if r_v else np.zeros(0)
+        return self._packed_step(packed, rhs, rv, t0)
+
+    def solve_packed(self, packed: "PackedBlocks", r_b, r_v_flat):
+        """:meth:`solve` for blocks already packed (:class:`PackedBlocks`) and the vehicles'
+        right-hand sides concatenated in vehicle order: three compiled calls over all vehicles
+        at once (the low-rank system, the Woodbury correction, the vehicles' back
+        substitution), between them the one solve pair and the partial ones."""
+        t0 = time.perf_counter()
+        rhs = np.array(r_b, dtype=float)
+        if len(packed.vidx) == 0:
+            x_b = self.factor.solve(rhs)
+            rv = np.asarray(r_v_flat, float)
+            x_v = [self.Ainv[i] @ rv[o: o + n]
+                   for i, (o, n) in enumerate(zip(self._rv_off[:-1], self._nv))]
+            self.timers.solve += time.perf_counter() - t0
+            self.timers.steps += 1
+            return x_b, x_v
+        return self._packed_step(packed, rhs, np.asarray(r_v_flat, float), t0)
+
+    def _packed_step(self, packed, rhs, rv, t0):
+        vidx, m_sz, k_sz, dofs = packed.vidx, packed.m_sz, packed.k_sz, packed.dofs
+        Dflat, Bflat, Cflat, Lflat = packed.D, packed.B, packed.C, packed.L
         U, loc, Lf, Qf = _lowrank_system(self._ainv_flat, self._ainv_off, self._nv, self._rv_off,
                                          vidx, m_sz, k_sz, dofs, Dflat, Bflat, Cflat, Lflat, rv,
                                          rhs, self._scratch)
