@@ -516,15 +516,17 @@ class FastSolver(LinearSolver):
         U, loc, Lf, Qf = _lowrank_system(self._ainv_flat, self._ainv_off, self._nv, self._rv_off,
                                          vidx, m_sz, k_sz, dofs, Dflat, Bflat, Cflat, Lflat, rv,
                                          rhs, self._scratch)
-        if np.any(self.pos[U] < 0):
-            self._extend(U[self.pos[U] < 0])
+        pU = self.pos[U]
+        if pU.min() < 0:                 # a DOF outside the precomputed G: extend it
+            self._extend(U[pU < 0])
+            pU = self.pos[U]
         t1 = time.perf_counter()
         c = self.factor.forward(rhs)
         t2 = time.perf_counter()
         rows, cols = self._reach(U)
         yU = self.factor.back_at(c, U, rows)
         t3 = time.perf_counter()
-        w = _woodbury_lowrank(self.G, self.pos[U], Lf, Qf, yU, m_sz, k_sz, loc)
+        w = _woodbury_lowrank(self.G, pU, Lf, Qf, yU, m_sz, k_sz, loc)
         t4 = time.perf_counter()
         self.factor.forward_sparse_update(c, U, w, cols)
         t5 = time.perf_counter()
