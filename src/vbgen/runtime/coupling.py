@@ -525,9 +525,8 @@ class CoupledSystem:
         static contact forces (N, positive pressing down). For the static companion run."""
         out = []
         for f in self.fleets():
-            f.evaluate(t)
-            fst = f.Fst if f.fast_forces else np.concatenate([v.Fst for v in f.vehicles])
-            out.append((f.dofs, f.N, fst))
+            dofs, N = f.contacts(t)
+            out.append((dofs, N, f.Fst))
         return out
 
     def split(self, x: np.ndarray):
@@ -707,8 +706,8 @@ def _fleet_fill(sgn, dofs_in, N_in, dN_in, d2N_in, r_in, dr_in, d2r_in, dofs, do
 
 @njit(cache=True)
 def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
-                pv, nvoff, Mv, Cv, Kv, mvoff, loc, cM, cC, cK, skip_k, voff, hK, hC, hM, out,
-                P):  # pragma: no cover - compiled
+                pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, cM, cC, cK, skip_k, voff, hK,
+                hC, hM, out, P):  # pragma: no cover - compiled
     """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
 
     Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
@@ -717,13 +716,15 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
     C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major, in that order); its terms of
     M·hM + C·hC + K·hK added into ``out`` (the K terms skipped when ``skip_k``) and its load
     (pb, pv) into ``P``, kept apart as CoupledSystem.apply and .load do (so the sums are the
-    same). The stamp buffers are zeroed after use.
-    Returns (U of all vehicles, vals, meta) with meta[i] = (m, k).
+    same). Returns (U of all vehicles, vals) and writes meta[i] = (m, k).
+
+    The stamp buffers are not zeroed: every stamp (the template's, numpy_stamp) assigns each
+    entry of its outputs, and only entries at used slots, written by this step's stamp, are
+    read here.
     """
     nveh = coff.shape[0] - 1
     nct, w = dofs_e.shape
     ubuf = np.empty(nct * w, np.int64)
-    meta = np.zeros((nveh, 2), np.int64)
     mstart = np.zeros(nveh + 1, np.int64)
     total = 0
     for i in range(nveh):
@@ -753,6 +754,12 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
         total += m * m + 2 * m * nv + m * k
     U = ubuf[: mstart[nveh]].copy()
     vals = np.empty(total)
+    ncmax = 0
+    for i in range(nveh):
+        ncmax = max(ncmax, coff[i + 1] - coff[i])
+    sl_n = np.empty(ncmax, np.int64)
+    sl_a = np.empty((ncmax, w), np.int64)
+    sl_l = np.empty((ncmax, w), np.int64)
     p = 0
     for i in range(nveh):
         m = meta[i, 0]
@@ -761,41 +768,52 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
         c0 = coff[i]
         off = voff[i]
         u0 = mstart[i]
-        M = np.zeros((m, m))
-        C = np.zeros((m, m))
-        K = np.zeros((m, m))
-        Cbv = np.zeros((m, nv))
-        Kbv = np.zeros((m, nv))
-        Cvb = np.zeros((nv, m))
-        Kvb = np.zeros((nv, m))
-        pbl = np.zeros(m)
-        L = np.zeros((m, k))
+        # local blocks in the preallocated scratch (zeroed here)
+        need = 3 * m * m + 4 * m * nv + m + m * k
+        scratch[:need] = 0.0
+        M = scratch[0: m * m].reshape((m, m))
+        C = scratch[m * m: 2 * m * m].reshape((m, m))
+        K = scratch[2 * m * m: 3 * m * m].reshape((m, m))
+        q0 = 3 * m * m
+        Cbv = scratch[q0: q0 + m * nv].reshape((m, nv))
+        Kbv = scratch[q0 + m * nv: q0 + 2 * m * nv].reshape((m, nv))
+        Cvb = scratch[q0 + 2 * m * nv: q0 + 3 * m * nv].reshape((nv, m))
+        Kvb = scratch[q0 + 3 * m * nv: q0 + 4 * m * nv].reshape((nv, m))
+        q1 = q0 + 4 * m * nv
+        pbl = scratch[q1: q1 + m]
+        L = scratch[q1 + m: q1 + m + m * k].reshape((m, k))
         for q in range(m):
             loc[U[u0 + q]] = q
-        for kp in range(ccoff[i], ccoff[i + 1]):
-            ci = c0 + cc[kp, 0]
-            cj = c0 + cc[kp, 1]
+        # each contact's used slots (in slot order, so the sums run as in _scatter) and their
+        # local indices: the pair loops then visit only those
+        nc = coff[i + 1] - c0
+        for ii in range(nc):
+            n = 0
             for a in range(w):
-                da = dofs_e[ci, a]
-                if da < 0:
-                    continue
-                la = loc[da]
-                for b in range(w):
-                    db = dofs_e[cj, b]
-                    if db < 0:
-                        continue
-                    lb = loc[db]
+                d = dofs_e[c0 + ii, a]
+                if d >= 0:
+                    sl_a[ii, n] = a
+                    sl_l[ii, n] = loc[d]
+                    n += 1
+            sl_n[ii] = n
+        for kp in range(ccoff[i], ccoff[i + 1]):
+            ii = cc[kp, 0]
+            jj = cc[kp, 1]
+            for x in range(sl_n[ii]):
+                a = sl_a[ii, x]
+                la = sl_l[ii, x]
+                for y in range(sl_n[jj]):
+                    b = sl_a[jj, y]
+                    lb = sl_l[jj, y]
                     M[la, lb] += mbb[kp, a, b]
                     C[la, lb] += cbb[kp, a, b]
                     K[la, lb] += kbb[kp, a, b]
         for mp in range(vcoff[i], vcoff[i + 1]):
             kv = vc[mp, 0]
-            cj = c0 + vc[mp, 1]
-            for a in range(w):
-                da = dofs_e[cj, a]
-                if da < 0:
-                    continue
-                la = loc[da]
+            jj = vc[mp, 1]
+            for y in range(sl_n[jj]):
+                a = sl_a[jj, y]
+                la = sl_l[jj, y]
                 Cbv[la, kv] += cbv[mp, a]
                 Kbv[la, kv] += kbv[mp, a]
                 Cvb[kv, la] += cvb[mp, a]
@@ -864,25 +882,16 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
                     acc += Cvb[r, c] * hC[dc] + Kvb[r, c] * hK[dc]
             out[off + r] += acc
             P[off + r] += pv[po + r]
-    # the stamp buffers are zero whenever a stamp starts (as _zero left them)
-    mbb[...] = 0.0
-    cbb[...] = 0.0
-    kbb[...] = 0.0
-    cbv[...] = 0.0
-    kbv[...] = 0.0
-    cvb[...] = 0.0
-    kvb[...] = 0.0
-    pb[...] = 0.0
-    pv[...] = 0.0
-    return U, vals, meta
+    return U, vals
 
 
 @njit(cache=True)
 def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, nvs, Fst, Kvc,
-                  Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F):  # pragma: no cover - compiled
+                  Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F, lifted, new):  # pragma: no cover - compiled
     """Contact forces of every vehicle into F (see Vehicle.contact_forces / _contact_forces):
     F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c, with q, q̇ at voff[i] of xu, xv and
-    the bridge at the contacts from xu, xv, xa."""
+    the bridge at the contacts from xu, xv, xa. ``lifted`` (per contact) becomes F < 0; the
+    contacts where it has just turned True go to ``new``; returns how many."""
     w = dofs.shape[1]
     for i in range(coff.shape[0] - 1):
         c0 = coff[i]
@@ -919,6 +928,14 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
             for ii in range(nc):
                 acc += Kcc[kc0 + j * nc + ii] * Z[ii] + Ccc[kc0 + j * nc + ii] * Zd[ii]
             F[c0 + j] = acc + Mc[c0 + j] * Zdd[j]
+    n_new = 0
+    for c in range(F.shape[0]):
+        neg = F[c] < 0.0
+        if neg and not lifted[c]:
+            new[n_new] = c
+            n_new += 1
+        lifted[c] = neg
+    return n_new
 
 
 @njit(cache=True)
@@ -943,8 +960,12 @@ def _offsets(sizes) -> np.ndarray:
 class _Fleet:
     """Vehicles sharing one lane and one roughness profile, evaluated together each step.
 
-    ``index`` are the vehicles' positions in the system. The contact kinematics of the last
-    evaluated time stay in the fleet's buffers (``t``) until the next evaluation.
+    ``index`` are the vehicles' positions in the system. The contact kinematics live in two
+    slots of the fleet's buffers, each tagged with its time until it is evaluated again:
+    slot 0 at the times the blocks are evaluated (the stamps read its rows), slot 1 at the
+    recorded times (contact forces, static companion). The time loop evaluates both in one
+    lane-shape and one roughness call: t_{n+1} for the record together with the next step's
+    t_eval.
     """
 
     def __init__(self, vehicles, index, state_offsets, nb: int):
@@ -958,6 +979,9 @@ class _Fleet:
         self.nvs_list = nvs
         self.coff = _offsets(ncs)
         nct = self.nct = int(self.coff[-1])
+        self.cslices = [(vi, slice(int(self.coff[i]), int(self.coff[i + 1])))
+                        for i, vi in enumerate(self.index)]
+        self.owner = [(vi, j) for vi, v in zip(self.index, vs) for j in range(v.nc)]
         self.nvs = np.array(nvs, np.int64)
         self.nvoff = _offsets(nvs)
         self.voff = np.array(state_offsets, np.int64)
@@ -970,21 +994,27 @@ class _Fleet:
         self.acc = np.concatenate([np.asarray(s.accel, float) for s in law] + [np.zeros(0)])
         self.lo = _offsets([len(s.t_breaks) for s in law])
         self.ao = _offsets([len(s.accel) for s in law])
-        # the same expressions as Vehicle._positions
-        self.sgncx = np.concatenate([v.direction * v.cx for v in vs])
-        self.e = np.concatenate([v.offset + v.direction * v.cy for v in vs])
-        self.track = np.concatenate([v.track for v in vs]).astype(np.int64)
-        self.sgn = np.concatenate([np.full(v.nc, float(v.direction)) for v in vs])
+        # the same expressions as Vehicle._positions, twice (both slots in one call)
+        sgncx = np.concatenate([v.direction * v.cx for v in vs])
+        self.sgncx = sgncx
+        e = np.concatenate([v.offset + v.direction * v.cy for v in vs])
+        track = np.concatenate([v.track for v in vs]).astype(np.int64)
+        sgn = np.concatenate([np.full(v.nc, float(v.direction)) for v in vs])
+        self.e2, self.track2, self.sgn2 = (np.concatenate([x, x]) for x in (e, track, sgn))
+        self.e1, self.track1, self.sgn1 = e, track, sgn
         self.ones = [np.ones(v.nc) for v in vs]
-        # contact buffers (the kinematics at time self.t) and each vehicle's views of them
-        self.dofs = np.full((nct, w), -1, np.int64)
-        self.dofs_e = np.full((nct, w), -1, np.int64)
-        self.N, self.dN, self.d2N = (np.zeros((nct, w)) for _ in range(3))
-        self.r, self.dr, self.d2r = (np.zeros(nct) for _ in range(3))
-        self.s = np.zeros(nct)
-        self.uv = np.zeros(len(vs))
-        self.av = np.zeros(len(vs))
-        self.t = None
+        # contact buffers: rows [0, nct) slot 0, [nct, 2 nct) slot 1
+        self.dofs = np.full((2 * nct, w), -1, np.int64)
+        self.dofs_e = np.full((2 * nct, w), -1, np.int64)
+        self.N, self.dN, self.d2N = (np.zeros((2 * nct, w)) for _ in range(3))
+        self.r, self.dr, self.d2r = (np.zeros(2 * nct) for _ in range(3))
+        self.s = np.zeros(2 * nct)
+        self.uv = np.zeros((2, len(vs)))
+        self.av = np.zeros((2, len(vs)))
+        self.tag = [None, None]
+        arrays = (self.dofs, self.dofs_e, self.N, self.dN, self.d2N, self.r, self.dr, self.d2r)
+        self.slot = [tuple(x[k * nct: (k + 1) * nct] for x in arrays) for k in range(2)]
+        self.s_slot = [self.s[:nct], self.s[nct:]]
         # stamp outputs of all vehicles, concatenated (each vehicle's stamp writes its views)
         npair = [len(v.cc_pairs) for v in vs]
         nvc = [len(v.vc_pairs) for v in vs]
@@ -1000,24 +1030,27 @@ class _Fleet:
                                                      .ravel() for v in vs] + [np.zeros(0)])
                                      for n in ("Mv", "Cv", "Kv"))
         self.mvoff = _offsets([n * n for n in nvs])
+        # scratch of the compiled step: local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L of one vehicle
+        self.scratch = np.zeros(max([3 * (v.nc * w) ** 2 + 4 * v.nc * w * v.nv + v.nc * w
+                                     + v.nc * w * v.nc for v in vs] + [1]))
+        d0, de0, N0, dN0, d2N0, r0, dr0, d2r0 = self.slot[0]
+        self.dofs_e0, self.N0 = de0, N0
+        self.meta = np.zeros((len(vs), 2), np.int64)
         self.stamp_args = []
         for i, v in enumerate(vs):
             a, b = int(self.coff[i]), int(self.coff[i + 1])
             pa, pz = int(self.ccoff[i]), int(self.ccoff[i + 1])
             qa, qz = int(self.vcoff[i]), int(self.vcoff[i + 1])
             va, vz = int(self.nvoff[i]), int(self.nvoff[i + 1])
-            head = (v.p, self.dofs_e[a:b], self.N[a:b], self.dN[a:b], self.d2N[a:b])
-            tail = (self.r[a:b], self.dr[a:b], self.d2r[a:b], self.mbb[pa:pz], self.cbb[pa:pz],
+            head = (v.p, de0[a:b], N0[a:b], dN0[a:b], d2N0[a:b])
+            tail = (r0[a:b], dr0[a:b], d2r0[a:b], self.mbb[pa:pz], self.cbb[pa:pz],
                     self.kbb[pa:pz], self.cbv[qa:qz], self.kbv[qa:qz], self.cvb[qa:qz],
                     self.kvb[qa:qz], self.pb[a:b], self.pv[va:vz])
-            self.stamp_args.append((v.module.stamp, head, tail))
-        self.views = [tuple(x[int(self.coff[i]): int(self.coff[i + 1])]
-                            for x in (self.dofs, self.N, self.dN, self.d2N, self.r, self.dr,
-                                      self.d2r)) for i in range(len(vs))]
+            self.stamp_args.append((v, v.module.stamp, head, tail))
         # contact-force data (compiled path when every Mc is a vector, as generated modules give)
         self.fast_forces = all(np.ndim(v.Mc) == 1 for v in vs)
+        self.Fst = np.concatenate([np.asarray(v.Fst, float) for v in vs])
         if self.fast_forces:
-            self.Fst = np.concatenate([np.asarray(v.Fst, float) for v in vs])
             self.Mc = np.concatenate([np.asarray(v.Mc, float) for v in vs])
             self.Kvc, self.Cvc = (np.concatenate([np.ascontiguousarray(getattr(v, n), float)
                                                   .ravel() for v in vs] + [np.zeros(0)])
@@ -1027,99 +1060,140 @@ class _Fleet:
             self.kvoff = _offsets([v.nv * v.nc for v in vs])
             self.kcoff = _offsets([v.nc * v.nc for v in vs])
         self.lifted = np.zeros(nct, bool)
+        self.new_lift = np.zeros(nct, np.int64)
 
-    def evaluate(self, t: float) -> None:
-        """Contact kinematics of every vehicle at t into the buffers (nothing if already there).
-
-        One lane-shape and one roughness call for the fleet; if either raises, each vehicle's
-        own ``contact_state`` is used instead, which raises with that vehicle's context."""
-        if self.t == t:
+    # -- contact kinematics -----------------------------------------------------------------
+    def evaluate(self, t: float, slot: int, t_other: float | None = None) -> None:
+        """Contact kinematics of every vehicle at t into ``slot`` (nothing if already there);
+        with ``t_other``, the other slot at that time in the same lane-shape and roughness
+        call. If a batched call raises, each vehicle's own ``contact_state`` is used instead,
+        which raises with that vehicle's context."""
+        want = [None, None]
+        if self.tag[slot] != t:
+            want[slot] = t
+        if t_other is not None and self.batched and self.tag[1 - slot] != t_other:
+            want[1 - slot] = t_other
+        if want[0] is None and want[1] is None:
             return
-        self.t = None
         if self.batched:
             try:
-                _fleet_positions(t, self.start, self.direction, self.tb, self.acc, self.ub,
-                                 self.db, self.lo, self.ao, self.sgncx, self.coff, self.s,
-                                 self.uv, self.av)
-                lane, rough = self.vehicles[0].lane, self.vehicles[0].roughness
-                dofs, N, dN, d2N = lane.shape(self.s, self.e)
-                r, dr, d2r = rough.evaluate(self.s, self.track)
-                _fleet_fill(self.sgn, np.asarray(dofs), np.asarray(N), np.asarray(dN),
-                            np.asarray(d2N), np.asarray(r, float), np.asarray(dr, float),
-                            np.asarray(d2r, float), self.dofs, self.dofs_e, self.N, self.dN,
-                            self.d2N, self.r, self.dr, self.d2r)
-                self.t = t
+                self._batched(want)
                 return
             except Exception:  # noqa: BLE001 - the per-vehicle path raises it with context
                 pass
+        # the other slot is left for when it is needed, so an error surfaces where it would
+        # without the look-ahead
+        if want[slot] is not None:
+            self._per_vehicle(want[slot], slot)
+
+    def _batched(self, want) -> None:
+        nct = self.nct
+        both = want[0] is not None and want[1] is not None
+        for k in (0, 1):
+            if want[k] is not None:
+                self.tag[k] = None
+                _fleet_positions(want[k], self.start, self.direction, self.tb, self.acc,
+                                 self.ub, self.db, self.lo, self.ao, self.sgncx, self.coff,
+                                 self.s_slot[k], self.uv[k], self.av[k])
+        if both:
+            s, e, track, sgn, rows = self.s, self.e2, self.track2, self.sgn2, slice(None)
+        else:
+            k = 0 if want[0] is not None else 1
+            s, e, track, sgn = self.s_slot[k], self.e1, self.track1, self.sgn1
+            rows = slice(k * nct, (k + 1) * nct)
+        lane, rough = self.vehicles[0].lane, self.vehicles[0].roughness
+        dofs, N, dN, d2N = lane.shape(s, e)
+        r, dr, d2r = rough.evaluate(s, track)
+        _fleet_fill(sgn, np.asarray(dofs), np.asarray(N), np.asarray(dN), np.asarray(d2N),
+                    np.asarray(r, float), np.asarray(dr, float), np.asarray(d2r, float),
+                    self.dofs[rows], self.dofs_e[rows], self.N[rows], self.dN[rows],
+                    self.d2N[rows], self.r[rows], self.dr[rows], self.d2r[rows])
+        for k in (0, 1):
+            if want[k] is not None:
+                self.tag[k] = want[k]
+
+    def _per_vehicle(self, t: float, k: int) -> None:
+        self.tag[k] = None
+        dofs, dofs_e, N, dN, d2N, r, dr, d2r = self.slot[k]
         a = 0
         for i, v in enumerate(self.vehicles):
             cs = v.contact_state(t)
             b = a + v.nc
             _fleet_fill(self.ones[i], np.asarray(cs.dofs), np.asarray(cs.N), np.asarray(cs.dN),
                         np.asarray(cs.d2N), np.asarray(cs.r, float), np.asarray(cs.dr, float),
-                        np.asarray(cs.d2r, float), self.dofs[a:b], self.dofs_e[a:b],
-                        self.N[a:b], self.dN[a:b], self.d2N[a:b], self.r[a:b], self.dr[a:b],
-                        self.d2r[a:b])
-            self.uv[i] = cs.u
-            self.av[i] = cs.a
+                        np.asarray(cs.d2r, float), dofs[a:b], dofs_e[a:b], N[a:b], dN[a:b],
+                        d2N[a:b], r[a:b], dr[a:b], d2r[a:b])
+            self.uv[k, i] = cs.u
+            self.av[k, i] = cs.a
             a = b
-        self.t = t
+        self.tag[k] = t
 
+    def contacts(self, t: float):
+        """(dofs, N) of every contact at t (the slot that holds t, else slot 1 evaluated)."""
+        k = 1 if self.tag[1] == t else (0 if self.tag[0] == t else None)
+        if k is None:
+            k = 1
+            self.evaluate(t, 1)
+        return self.slot[k][0], self.slot[k][2]
+
+    # -- one step ---------------------------------------------------------------------------
     def blocks(self, t, coefficients, skip_k, hK, hC, hM, apply_out, P, loc, out) -> None:
         """Solver blocks of every vehicle at t into ``out`` (by system index); adds the
         vehicles' terms of M·hM + C·hC + K·hK into ``apply_out`` and their load into ``P``."""
-        self.evaluate(t)
-        uv, av = self.uv.tolist(), self.av.tolist()
-        try:
-            for i, (stamp, head, tail) in enumerate(self.stamp_args):
-                v = self.vehicles[i]
-                c0 = time.perf_counter()
-                stamp(*head, uv[i], av[i], *tail)
-                v.kernel_time += time.perf_counter() - c0
-        except BaseException:
-            self._zero_stamp_buffers()
-            raise
+        self.evaluate(t, 0)
+        uv, av = self.uv[0].tolist(), self.av[0].tolist()
+        pc = time.perf_counter
+        for i, (v, stamp, head, tail) in enumerate(self.stamp_args):
+            c0 = pc()
+            stamp(*head, uv[i], av[i], *tail)
+            v.kernel_time += pc() - c0
         cM, cC, cK = coefficients
-        U, vals, meta = _fleet_step(self.coff, self.dofs_e, self.N, self.cc, self.ccoff, self.vc,
-                                    self.vcoff, self.mbb, self.cbb, self.kbb, self.cbv, self.kbv,
-                                    self.cvb, self.kvb, self.pb, self.pv, self.nvoff, self.Mv,
-                                    self.Cv, self.Kv, self.mvoff, loc, cM, cC, cK, skip_k,
-                                    self.voff, hK, hC, hM, apply_out, P)
+        U, vals = _fleet_step(self.coff, self.dofs_e0, self.N0, self.cc, self.ccoff, self.vc,
+                              self.vcoff, self.mbb, self.cbb, self.kbb, self.cbv, self.kbv,
+                              self.cvb, self.kvb, self.pb, self.pv, self.nvoff, self.Mv, self.Cv,
+                              self.Kv, self.mvoff, loc, self.scratch, self.meta, cM, cC, cK,
+                              skip_k, self.voff, hK, hC, hM, apply_out, P)
         uo = p = 0
-        for i, (m, k) in enumerate(meta.tolist()):
-            nv = self.nvs_list[i]
-            dofs = U[uo: uo + m]
-            uo += m
-            D = vals[p: p + m * m].reshape(m, m)
-            p += m * m
-            B = vals[p: p + m * nv].reshape(m, nv)
-            p += m * nv
-            C = vals[p: p + nv * m].reshape(nv, m)
-            p += nv * m
+        index, nvs = self.index, self.nvs_list
+        for i, (m, k) in enumerate(self.meta.tolist()):
+            nv = nvs[i]
+            q = p + m * m
+            r = q + m * nv
+            z = r + nv * m
             if m:
-                L = vals[p: p + m * k].reshape(m, k)
-                p += m * k
+                L = vals[z: z + m * k].reshape(m, k)
+                nxt = z + m * k
             else:
                 L = None
-            out[self.index[i]] = CouplingBlock(dofs, D, B, C, L)
+                nxt = z
+            out[index[i]] = CouplingBlock(U[uo: uo + m], vals[p: q].reshape(m, m),
+                                          vals[q: r].reshape(m, nv), vals[r: z].reshape(nv, m), L)
+            uo += m
+            p = nxt
 
-    def _zero_stamp_buffers(self) -> None:
-        for x in (self.mbb, self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb,
-                  self.pb, self.pv):
-            x[...] = 0.0
+    def forces(self, state, t_next: float | None = None) -> tuple[np.ndarray, list]:
+        """Contact forces (all contacts,) of the fleet's vehicles at the state (state.t) and
+        the contacts whose force has just turned tensile, as (vehicle index, contact, force).
 
-    def forces(self, state) -> np.ndarray:
-        """Contact forces (Nc total,) of the fleet's vehicles at the state (state.t)."""
-        if not self.fast_forces:
-            return self._forces_per_vehicle(state)
-        self.evaluate(state.t)
-        F = np.empty(self.nct)
-        _fleet_forces(self.coff, self.dofs, self.N, self.dN, self.d2N, self.r, self.dr,
-                      self.d2r, self.uv, self.av, state.u, state.v, state.a, self.voff,
-                      self.nvs, self.Fst, self.Kvc, self.Cvc, self.kvoff, self.Kcc, self.Ccc,
-                      self.kcoff, self.Mc, F)
-        return F
+        ``t_next``: the next step's t_eval, evaluated in the same lane and roughness call."""
+        self.evaluate(state.t, 1, t_next)
+        if self.fast_forces:
+            nct = self.nct
+            F = np.empty(nct)
+            d, _, N, dN, d2N, r, dr, d2r = self.slot[1]
+            n_new = _fleet_forces(self.coff, d, N, dN, d2N, r, dr, d2r, self.uv[1],
+                                  self.av[1], state.u, state.v, state.a, self.voff, self.nvs,
+                                  self.Fst, self.Kvc, self.Cvc, self.kvoff, self.Kcc, self.Ccc,
+                                  self.kcoff, self.Mc, F, self.lifted, self.new_lift)
+            new = ([self.owner[c] + (float(F[c]),) for c in self.new_lift[:n_new].tolist()]
+                   if n_new else [])
+            return F, new
+        F = self._forces_per_vehicle(state)
+        neg = F < 0.0
+        new = [self.owner[c] + (float(F[c]),)
+               for c in np.flatnonzero(neg & ~self.lifted).tolist()]
+        self.lifted[:] = neg
+        return F, new
 
     def _forces_per_vehicle(self, state) -> np.ndarray:
         out = []
@@ -1161,7 +1235,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     Timers (s): ``blocks`` the vehicles' blocks and their part of the right-hand side (contact
     kinematics, stamps, local and effective blocks, load and coupling terms), ``rhs`` the
     integrator history and the bridge's M·hM + C·hC (+ K·hK), ``solve`` the linear solver,
-    ``update`` the integrator update; recording and the contact forces at t_{n+1} are the rest.
+    ``update`` the integrator update, ``record`` the contact forces at t_{n+1} and ``record``.
     """
     log = RunLog()
     coeffs = integ.coefficients
@@ -1172,24 +1246,19 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         solver.prepare(lane_dofs)
     damp = solver.bridge_damping
     state, _ = system.initial_state(t0, damp)
+    system._fleets = None   # fresh fleets: no kinematics or lift-off flags from an earlier run
     fleets = system.fleets()
     nveh = len(system.vehicles)
     names = [(v.name, v.contact_names) for v in system.vehicles]
 
-    def forces_at(state):
+    def forces_at(state, t_next):
         out = [None] * nveh
         events = []
         for f in fleets:
-            F = f.forces(state)
-            neg = F < 0.0
-            new = neg & ~f.lifted
-            if new.any():
-                for c in np.flatnonzero(new).tolist():
-                    i = int(np.searchsorted(f.coff, c, side="right")) - 1
-                    events.append((f.index[i], c - int(f.coff[i]), float(F[c])))
-            f.lifted[:] = neg
-            for i, vi in enumerate(f.index):
-                out[vi] = F[f.coff[i]: f.coff[i + 1]]
+            F, new = f.forces(state, t_next)
+            events.extend(new)
+            for vi, sl in f.cslices:
+                out[vi] = F[sl]
         for vi, j, Fj in sorted(events):
             name, cnames = names[vi]
             log.lift_off.append((state.t, name, cnames[j], Fj))
@@ -1199,17 +1268,18 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
                      "the linear contact model no longer holds)")
         return out
 
+    plan = integ.plan(t0)
     if record:
-        record(0, state, forces_at(state))
-    t_blocks = t_rhs = t_solve = t_update = 0.0
+        record(0, state, forces_at(state, plan.t_eval))
+    t_blocks = t_rhs = t_solve = t_update = t_record = 0.0
     nb, size = system.nb, system.size
     Mb, Kb = system.Mb, system.Kb
     skip_k = not integ.needs_hK
     vsl = [slice(o, o + v.nv) for o, v in zip(system.offsets, system.vehicles)]
     loc = system._loc
     for step in range(n_steps):
-        t_n = t0 + step * integ.dt
-        plan = integ.plan(t_n)
+        if step:
+            plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
         out = np.zeros(size)
@@ -1247,12 +1317,17 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
                                "are kept and marked incomplete")
             break
         log.steps_done = step + 1
+        next_plan = integ.plan(t0 + (step + 1) * integ.dt)
         if record:
-            record(step + 1, state, forces_at(state))
+            c5 = time.perf_counter()
+            # t_{n+1} for the record and the next step's t_eval in one evaluation
+            record(step + 1, state,
+                   forces_at(state, next_plan.t_eval if step + 1 < n_steps else None))
+            t_record += time.perf_counter() - c5
         if progress:
             progress(step + 1, n_steps)
     log.timers = {"blocks": t_blocks, "rhs": t_rhs, "solve": t_solve, "update": t_update,
-                  "kernel": sum(v.kernel_time for v in system.vehicles),
+                  "record": t_record, "kernel": sum(v.kernel_time for v in system.vehicles),
                   "solver": solver.timers.as_dict()}
     return log
 
