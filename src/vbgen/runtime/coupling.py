@@ -1283,7 +1283,8 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
         out = np.zeros(size)
-        rb = Mb @ hM[:nb] + damp(hC[:nb])
+        rb = Mb @ hM[:nb]
+        rb += damp(hC[:nb])
         if not skip_k:
             rb += Kb @ hK[:nb]
         out[:nb] = rb
@@ -1295,7 +1296,9 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         # rhs = P̃ + M·hM + C·hC + K·hK; the load at t_eval came with the blocks, a load at
         # other times (HHT-α with an interpolated load) comes through the general path
         if plan.load_times == (plan.t_eval,):
-            rhs = plan.load_weights[0] * P + out
+            P *= plan.load_weights[0]
+            P += out
+            rhs = P
         else:
             rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
                       for ti, w in zip(plan.load_times, plan.load_weights)) + out
@@ -1347,6 +1350,7 @@ def _lane_dofs(system: CoupledSystem):
     bridge at every contact's lateral offset.
     """
     out = []
+    sampled: dict = {}   # lane id → lateral offsets already sampled (vehicles in line share them)
     for veh in system.vehicles:
         lane = veh.lane
         if hasattr(lane, "dofs"):
@@ -1356,9 +1360,14 @@ def _lane_dofs(system: CoupledSystem):
         if lo is None or hi is None:
             return None
         s = np.linspace(lo, hi, max(int((hi - lo) / 0.05), 2))
+        done = sampled.setdefault(id(lane), set())
         for e in np.unique(veh.offset + veh.direction * veh.cy):
+            if float(e) in done:
+                continue
+            done.add(float(e))
             dofs, *_ = lane.shape(s, np.full(s.shape, e))
-            out.append(np.asarray(dofs, np.int64).ravel())
+            d = np.asarray(dofs, np.int64).ravel()
+            out.append(np.unique(d[d >= 0]))
     if not out:
         return np.zeros(0, np.int64)
     d = np.unique(np.concatenate(out))
