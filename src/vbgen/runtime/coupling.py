@@ -1036,6 +1036,8 @@ class _Fleet:
         d0, de0, N0, dN0, d2N0, r0, dr0, d2r0 = self.slot[0]
         self.dofs_e0, self.N0 = de0, N0
         self.meta = np.zeros((len(vs), 2), np.int64)
+        self.empty = [(np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)))
+                      for n in nvs]
         self.stamp_args = []
         for i, v in enumerate(vs):
             a, b = int(self.coff[i]), int(self.coff[i + 1])
@@ -1156,20 +1158,18 @@ class _Fleet:
         uo = p = 0
         index, nvs = self.index, self.nvs_list
         for i, (m, k) in enumerate(self.meta.tolist()):
+            if not m:   # on the ground: the empty blocks (nothing in vals)
+                out[index[i]] = CouplingBlock(*self.empty[i], None)
+                continue
             nv = nvs[i]
             q = p + m * m
             r = q + m * nv
             z = r + nv * m
-            if m:
-                L = vals[z: z + m * k].reshape(m, k)
-                nxt = z + m * k
-            else:
-                L = None
-                nxt = z
             out[index[i]] = CouplingBlock(U[uo: uo + m], vals[p: q].reshape(m, m),
-                                          vals[q: r].reshape(m, nv), vals[r: z].reshape(nv, m), L)
+                                          vals[q: r].reshape(m, nv), vals[r: z].reshape(nv, m),
+                                          vals[z: z + m * k].reshape(m, k))
             uo += m
-            p = nxt
+            p = z + m * k
 
     def forces(self, state, t_next: float | None = None) -> tuple[np.ndarray, list]:
         """Contact forces (all contacts,) of the fleet's vehicles at the state (state.t) and
