@@ -13,7 +13,10 @@ Pipeline of one evaluation time t (docs/architecture.md, "Coupled step and linea
 :class:`CoupledSystem` turns the :class:`VehicleStep` of every vehicle plus the bridge matrices
 into the integrator's right-hand side and the solver's :class:`~vbgen.runtime.solvers.CouplingBlock`;
 :func:`run` is the time loop (integrator × solver), with NaN/Inf detection, lift-off warnings
-and recording through callbacks.
+and recording through callbacks. The loop itself does steps 1–5, the right-hand side and the
+contact forces per *fleet* (the vehicles sharing a lane and a profile, :class:`_Fleet`) in a
+few compiled calls over flat buffers; the per-vehicle methods above are the same arithmetic
+for everything else (initial state, other load times, tests).
 
 Travel direction ``dir`` = +1 along the lane's s, −1 against it. Derivatives passed to the
 stamp are with respect to the vehicle's own travel coordinate ξ (ds = dir·dξ): N'_ξ = dir·N'_s,
@@ -1277,9 +1280,9 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     skip_k = not integ.needs_hK
     vsl = [slice(o, o + v.nv) for o, v in zip(system.offsets, system.vehicles)]
     loc = system._loc
+    next_plan = plan
     for step in range(n_steps):
-        if step:
-            plan = next_plan
+        plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
         out = np.zeros(size)

@@ -106,8 +106,6 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     arr.update({k: np.full((nrec, nvt), np.nan) for k in ("vd", "vv", "va")})
     arr["cf"] = np.full((nrec, nct), np.nan)
     times = np.arange(nrec) * sc.integrator.dt
-    voff = np.cumsum([0] + [v.nv for v in sc.vehicles])
-    coff = np.cumsum([0] + [v.nc for v in sc.vehicles])
     nb = system.nb
 
     # recording in two compiled calls per step: the output rows (the CSR products of Cout,
