@@ -17,8 +17,8 @@ import scipy.sparse as sp
 
 from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
 from vbgen.errors import SimulationError
-from vbgen.runtime.coupling import (CoupledSystem, GroundLane, SinusoidalRoad, SpeedLaw, State,
-                                    Vehicle, run)
+from vbgen.runtime.coupling import (CoupledSystem, GroundLane, MatrixVehicle, SinusoidalRoad,
+                                    SpeedLaw, State, Vehicle, _lane_dofs, run)
 from vbgen.runtime.integrators import make_integrator
 from vbgen.runtime.simulate import _record_rows, _static_add
 from vbgen.runtime.solvers import make_solver
@@ -47,6 +47,9 @@ def _system(two_lanes=False):
         Vehicle("e", quarter_car(700.0, 60.0, 5e4, 1.5e3, 4e5, 0.0), lane_b, road,
                 start=2.0, speed=SpeedLaw.constant(16.0)),
     ]
+    if two_lanes:   # and a moving force (no vehicle DOFs) among the second lane's vehicles
+        vs.append(Vehicle("f", MatrixVehicle.moving_force(2e4), lane_b, road, start=6.0,
+                          speed=SpeedLaw.constant(12.0)))
     return CoupledSystem(lane.M, C, lane.K, vs)
 
 
@@ -124,6 +127,9 @@ def _reference_loop(system, integ, solver, n_steps):
     coeffs = integ.coefficients
     solver.setup(system.Mb, system.Cb, system.Kb, coeffs,
                  system.effective_vehicle_matrices(coeffs))
+    lane_dofs = _lane_dofs(system)
+    if lane_dofs is not None:          # as run() does: the fast solver's precomputation
+        solver.prepare(lane_dofs)
     damp = solver.bridge_damping
     state, _ = system.initial_state(0.0, damp)
     nb = system.nb
@@ -151,15 +157,19 @@ def _reference_loop(system, integ, solver, n_steps):
     return rec
 
 
+@pytest.mark.parametrize("solver,two_lanes", [("fast", False), ("reference", False),
+                                              ("fast", True)])
 @pytest.mark.parametrize("method", [("wilson", {}), ("newmark", {}),
                                     ("hht", {"alpha": -0.1, "load": "interpolated"})])
-def test_run_equals_the_per_vehicle_loop(method):
+def test_run_equals_the_per_vehicle_loop(method, solver, two_lanes):
+    """One fleet hands the solver packed blocks (solve_packed), two fleets CouplingBlocks."""
     n = 400
     integ = make_integrator(method[0], 5e-3, **method[1])
-    ref = _reference_loop(_system(two_lanes=True), integ, make_solver("reference"), n)
-    system = _system(two_lanes=True)
+    ref_system = _system(two_lanes)
+    ref = _reference_loop(ref_system, integ, make_solver(solver), n)
+    system = _system(two_lanes)
     got = []
-    log = run(system, integ, make_solver("reference"), n,
+    log = run(system, integ, make_solver(solver), n,
               record=lambda k, st, F: got.append((st.u.copy(), st.a.copy(), np.concatenate(F))))
     assert log.complete and len(got) == len(ref) == n + 1
     U = np.array([g[0] for g in got])

@@ -38,7 +38,7 @@ from numba import njit
 
 from ..errors import SimulationError
 from .integrators import State
-from .solvers import CouplingBlock
+from .solvers import CouplingBlock, PackedBlocks
 
 __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog",
            "MatrixVehicle", "numpy_stamp"]
@@ -709,14 +709,16 @@ def _fleet_fill(sgn, dofs_in, N_in, dN_in, d2N_in, r_in, dr_in, d2r_in, dofs, do
 
 @njit(cache=True)
 def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
-                pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, cM, cC, cK, skip_k, voff, hK,
-                hC, hM, out, P):  # pragma: no cover - compiled
+                pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff,
+                hK, hC, hM, out, P):  # pragma: no cover - compiled
     """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
 
     Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
     bridge DOFs U (sorted), the local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L as _local_blocks
     builds them, then the solver's D = cM·M + cC·C + cK·K, B = cC·Cbv + cK·Kbv,
-    C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major, in that order); its terms of
+    C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major; ``vals`` holds every vehicle's D, then
+    every B, every C, every L — the layout of solvers.PackedBlocks — with the section sizes
+    written to ``sec``); its terms of
     M·hM + C·hC + K·hK added into ``out`` (the K terms skipped when ``skip_k``) and its load
     (pb, pv) into ``P``, kept apart as CoupledSystem.apply and .load do (so the sums are the
     same). Returns (U of all vehicles, vals) and writes meta[i] = (m, k).
@@ -729,7 +731,9 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
     nct, w = dofs_e.shape
     ubuf = np.empty(nct * w, np.int64)
     mstart = np.zeros(nveh + 1, np.int64)
-    total = 0
+    tD = 0
+    tB = 0
+    tL = 0
     for i in range(nveh):
         base = mstart[i]
         n = 0
@@ -754,16 +758,25 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
         meta[i, 1] = k
         mstart[i + 1] = base + m
         nv = nvoff[i + 1] - nvoff[i]
-        total += m * m + 2 * m * nv + m * k
+        tD += m * m
+        tB += m * nv
+        tL += m * k
     U = ubuf[: mstart[nveh]].copy()
-    vals = np.empty(total)
+    vals = np.empty(tD + 2 * tB + tL)
+    sec[0] = tD
+    sec[1] = tB
+    sec[2] = tB
+    sec[3] = tL
+    pD = 0
+    pB = tD
+    pC = tD + tB
+    pL = tD + 2 * tB
     ncmax = 0
     for i in range(nveh):
         ncmax = max(ncmax, coff[i + 1] - coff[i])
     sl_n = np.empty(ncmax, np.int64)
     sl_a = np.empty((ncmax, w), np.int64)
     sl_l = np.empty((ncmax, w), np.int64)
-    p = 0
     for i in range(nveh):
         m = meta[i, 0]
         k = meta[i, 1]
@@ -837,20 +850,20 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
         # the solver's effective blocks
         for r in range(m):
             for c in range(m):
-                vals[p] = cM * M[r, c] + cC * C[r, c] + cK * K[r, c]
-                p += 1
+                vals[pD] = cM * M[r, c] + cC * C[r, c] + cK * K[r, c]
+                pD += 1
         for r in range(m):
             for c in range(nv):
-                vals[p] = cC * Cbv[r, c] + cK * Kbv[r, c]
-                p += 1
+                vals[pB] = cC * Cbv[r, c] + cK * Kbv[r, c]
+                pB += 1
         for r in range(nv):
             for c in range(m):
-                vals[p] = cC * Cvb[r, c] + cK * Kvb[r, c]
-                p += 1
+                vals[pC] = cC * Cvb[r, c] + cK * Kvb[r, c]
+                pC += 1
         for r in range(m):
             for c in range(k):
-                vals[p] = L[r, c]
-                p += 1
+                vals[pL] = L[r, c]
+                pL += 1
         # right-hand side: the vehicle's load and its rows/columns of M·hM + C·hC + K·hK
         for r in range(m):
             acc = 0.0
@@ -1039,6 +1052,7 @@ class _Fleet:
         d0, de0, N0, dN0, d2N0, r0, dr0, d2r0 = self.slot[0]
         self.dofs_e0, self.N0 = de0, N0
         self.meta = np.zeros((len(vs), 2), np.int64)
+        self.sec = np.zeros(4, np.int64)
         self.empty = [(np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)))
                       for n in nvs]
         self.stamp_args = []
@@ -1142,9 +1156,12 @@ class _Fleet:
         return self.slot[k][0], self.slot[k][2]
 
     # -- one step ---------------------------------------------------------------------------
-    def blocks(self, t, coefficients, skip_k, hK, hC, hM, apply_out, P, loc, out) -> None:
-        """Solver blocks of every vehicle at t into ``out`` (by system index); adds the
-        vehicles' terms of M·hM + C·hC + K·hK into ``apply_out`` and their load into ``P``."""
+    def blocks(self, t, coefficients, skip_k, hK, hC, hM, apply_out, P, loc, out,
+               packed: bool = False):
+        """Solver blocks of every vehicle at t into ``out`` (by system index), or with
+        ``packed`` returned as one :class:`~vbgen.runtime.solvers.PackedBlocks` (vehicle indices
+        local to the fleet); adds the vehicles' terms of M·hM + C·hC + K·hK into ``apply_out``
+        and their load into ``P``."""
         self.evaluate(t, 0)
         uv, av = self.uv[0].tolist(), self.av[0].tolist()
         pc = time.perf_counter
@@ -1156,23 +1173,32 @@ class _Fleet:
         U, vals = _fleet_step(self.coff, self.dofs_e0, self.N0, self.cc, self.ccoff, self.vc,
                               self.vcoff, self.mbb, self.cbb, self.kbb, self.cbv, self.kbv,
                               self.cvb, self.kvb, self.pb, self.pv, self.nvoff, self.Mv, self.Cv,
-                              self.Kv, self.mvoff, loc, self.scratch, self.meta, cM, cC, cK,
-                              skip_k, self.voff, hK, hC, hM, apply_out, P)
-        uo = p = 0
+                              self.Kv, self.mvoff, loc, self.scratch, self.meta, self.sec, cM, cC,
+                              cK, skip_k, self.voff, hK, hC, hM, apply_out, P)
+        tD, tB, _, tL = self.sec.tolist()
+        Ds, Bs, Cs = vals[:tD], vals[tD: tD + tB], vals[tD + tB: tD + 2 * tB]
+        Ls = vals[tD + 2 * tB:]
+        if packed:
+            meta = self.meta
+            act = meta[:, 0] > 0
+            return PackedBlocks(np.flatnonzero(act).astype(np.int64), meta[act, 0],
+                                meta[act, 1], U, Ds, Bs, Cs, Ls)
+        uo = oD = oB = oL = 0
         index, nvs = self.index, self.nvs_list
         for i, (m, k) in enumerate(self.meta.tolist()):
             if not m:   # on the ground: the empty blocks (nothing in vals)
                 out[index[i]] = CouplingBlock(*self.empty[i], None)
                 continue
             nv = nvs[i]
-            q = p + m * m
-            r = q + m * nv
-            z = r + nv * m
-            out[index[i]] = CouplingBlock(U[uo: uo + m], vals[p: q].reshape(m, m),
-                                          vals[q: r].reshape(m, nv), vals[r: z].reshape(nv, m),
-                                          vals[z: z + m * k].reshape(m, k))
+            out[index[i]] = CouplingBlock(U[uo: uo + m], Ds[oD: oD + m * m].reshape(m, m),
+                                          Bs[oB: oB + m * nv].reshape(m, nv),
+                                          Cs[oB: oB + nv * m].reshape(nv, m),
+                                          Ls[oL: oL + m * k].reshape(m, k))
             uo += m
-            p = z + m * k
+            oD += m * m
+            oB += m * nv
+            oL += m * k
+        return None
 
     def forces(self, state, t_next: float | None = None) -> tuple[np.ndarray, list]:
         """Contact forces (all contacts,) of the fleet's vehicles at the state (state.t) and
@@ -1280,6 +1306,12 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     skip_k = not integ.needs_hK
     vsl = [slice(o, o + v.nv) for o, v in zip(system.offsets, system.vehicles)]
     loc = system._loc
+    # one fleet holding every vehicle in order (vehicles in line on one lane, the usual case):
+    # its blocks go to the solver packed, with no per-vehicle objects; vehicles without DOFs
+    # (moving forces) take the per-vehicle form, as FastSolver.solve does
+    packed = (hasattr(solver, "solve_packed") and len(fleets) == 1
+              and fleets[0].index == list(range(nveh))
+              and all(v.nv > 0 for v in system.vehicles))
     next_plan = plan
     for step in range(n_steps):
         plan = next_plan
@@ -1294,8 +1326,12 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         c1 = time.perf_counter()
         blocks = [None] * nveh
         P = np.zeros(size)
-        for f in fleets:
-            f.blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc, blocks)
+        if packed:
+            blocks = fleets[0].blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc,
+                                      None, packed=True)
+        else:
+            for f in fleets:
+                f.blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc, blocks)
         # rhs = P̃ + M·hM + C·hC + K·hK; the load at t_eval came with the blocks, a load at
         # other times (HHT-α with an interpolated load) comes through the general path
         if plan.load_times == (plan.t_eval,):
@@ -1306,7 +1342,10 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
                       for ti, w in zip(plan.load_times, plan.load_weights)) + out
         c2 = time.perf_counter()
-        x_b, x_v = solver.solve(blocks, rhs[:nb], [rhs[s] for s in vsl])
+        if packed:
+            x_b, x_v = solver.solve_packed(blocks, rhs[:nb], rhs[nb:])
+        else:
+            x_b, x_v = solver.solve(blocks, rhs[:nb], [rhs[s] for s in vsl])
         c3 = time.perf_counter()
         x = np.concatenate([x_b] + list(x_v))
         state = integ.update(state, x)
