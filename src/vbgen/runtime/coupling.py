@@ -1030,6 +1030,7 @@ class _Fleet:
         self.tag = [None, None]
         arrays = (self.dofs, self.dofs_e, self.N, self.dN, self.d2N, self.r, self.dr, self.d2r)
         self.slot = [tuple(x[k * nct: (k + 1) * nct] for x in arrays) for k in range(2)]
+        self.whole = arrays
         self.s_slot = [self.s[:nct], self.s[nct:]]
         # stamp outputs of all vehicles, concatenated (each vehicle's stamp writes its views)
         npair = [len(v.cc_pairs) for v in vs]
@@ -1106,7 +1107,6 @@ class _Fleet:
             self._per_vehicle(want[slot], slot)
 
     def _batched(self, want) -> None:
-        nct = self.nct
         both = want[0] is not None and want[1] is not None
         for k in (0, 1):
             if want[k] is not None:
@@ -1115,18 +1115,15 @@ class _Fleet:
                                  self.ub, self.db, self.lo, self.ao, self.sgncx, self.coff,
                                  self.s_slot[k], self.uv[k], self.av[k])
         if both:
-            s, e, track, sgn, rows = self.s, self.e2, self.track2, self.sgn2, slice(None)
+            s, e, track, sgn, dest = self.s, self.e2, self.track2, self.sgn2, self.whole
         else:
             k = 0 if want[0] is not None else 1
-            s, e, track, sgn = self.s_slot[k], self.e1, self.track1, self.sgn1
-            rows = slice(k * nct, (k + 1) * nct)
+            s, e, track, sgn, dest = self.s_slot[k], self.e1, self.track1, self.sgn1, self.slot[k]
         lane, rough = self.vehicles[0].lane, self.vehicles[0].roughness
         dofs, N, dN, d2N = lane.shape(s, e)
         r, dr, d2r = rough.evaluate(s, track)
         _fleet_fill(sgn, np.asarray(dofs), np.asarray(N), np.asarray(dN), np.asarray(d2N),
-                    np.asarray(r, float), np.asarray(dr, float), np.asarray(d2r, float),
-                    self.dofs[rows], self.dofs_e[rows], self.N[rows], self.dN[rows],
-                    self.d2N[rows], self.r[rows], self.dr[rows], self.d2r[rows])
+                    np.asarray(r, float), np.asarray(dr, float), np.asarray(d2r, float), *dest)
         for k in (0, 1):
             if want[k] is not None:
                 self.tag[k] = want[k]
