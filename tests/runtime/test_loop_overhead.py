@@ -257,3 +257,32 @@ def test_compiled_recording_equals_the_sparse_products_and_the_static_sum():
     _static_add(dofs, N, fst, W, out)
     assert np.allclose(out, W.T @ f, rtol=1e-13, atol=0.0)
     assert math.isfinite(out.sum())
+
+
+class _NaNRoad(SinusoidalRoad):
+    """r = NaN beyond s = 20 m (a fault in the inputs, not in the solver)."""
+
+    def evaluate(self, s, track="left"):
+        r, dr, d2r = super().evaluate(s, track)
+        return np.where(np.asarray(s) > 20.0, np.nan, r), dr, d2r
+
+
+@pytest.mark.parametrize("solver", ["fast", "reference"])
+def test_a_non_finite_load_stops_the_run_before_the_solver(solver):
+    """NaN in a fleet's load: the run stops at that step (named, with its time) and keeps every
+    recorded step, whichever solver (the fast solver's dense kernels refuse NaN input)."""
+    lane = BeamLane(30.0, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=10.0)
+    road = _NaNRoad(0.002, 4.0)
+    vs = [Vehicle(n, sprung_mass(1000.0, 2e5), lane, road, start=s0,
+                  speed=SpeedLaw.constant(10.0)) for n, s0 in (("x", 12.0), ("y", 9.0))]
+    system = CoupledSystem(lane.M, 0 * lane.M, lane.K, vs)
+    rec = []
+    log = run(system, make_integrator("wilson", 1e-2), make_solver(solver), 300,
+              record=lambda k, st, F: rec.append((st.t, st.u.copy())))
+    assert not log.complete
+    bad = log.steps_done + 1
+    assert f"at step {bad}, t = {bad * 1e-2:.6g} s" in log.stop_reason
+    # vehicle x's contact passes 20 m at t = 0.8 s; the step whose t_eval = t_n + 1.4 dt is
+    # beyond it is the first that cannot be solved
+    assert bad == 80 and len(rec) == log.steps_done + 1
+    assert all(np.all(np.isfinite(u)) for _, u in rec)

@@ -955,6 +955,15 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
 
 
 @njit(cache=True)
+def _finite(x):  # pragma: no cover - compiled
+    """True when every entry of the 1-D array x is finite."""
+    for i in range(x.shape[0]):
+        if not np.isfinite(x[i]):
+            return False
+    return True
+
+
+@njit(cache=True)
 def _all_finite(u, v, a):  # pragma: no cover - compiled
     """True when every entry of u, v and a is finite (no NaN/Inf)."""
     for i in range(u.shape[0]):
@@ -1054,6 +1063,7 @@ class _Fleet:
         self.dofs_e0, self.N0 = de0, N0
         self.meta = np.zeros((len(vs), 2), np.int64)
         self.sec = np.zeros(4, np.int64)
+        self.vals = np.zeros(0)      # the last step's block values (checked for NaN/Inf)
         self.empty = [(np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)))
                       for n in nvs]
         self.stamp_args = []
@@ -1172,6 +1182,7 @@ class _Fleet:
                               self.cvb, self.kvb, self.pb, self.pv, self.nvoff, self.Mv, self.Cv,
                               self.Kv, self.mvoff, loc, self.scratch, self.meta, self.sec, cM, cC,
                               cK, skip_k, self.voff, hK, hC, hM, apply_out, P)
+        self.vals = vals
         tD, tB, _, tL = self.sec.tolist()
         Ds, Bs, Cs = vals[:tD], vals[tD: tD + tB], vals[tD + tB: tD + 2 * tB]
         Ls = vals[tD + 2 * tB:]
@@ -1339,6 +1350,11 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
                       for ti, w in zip(plan.load_times, plan.load_weights)) + out
         c2 = time.perf_counter()
+        if not (_finite(rhs) and all(_finite(f.vals) for f in fleets)):
+            # a NaN/Inf load or block makes x non-finite whatever the solver does (and some
+            # solvers' dense kernels refuse such input): stop here, as for a non-finite state
+            _stop_non_finite(log, step, t0 + (step + 1) * integ.dt, integ.dt)
+            break
         if packed:
             x_b, x_v = solver.solve_packed(blocks, rhs[:nb], rhs[nb:])
         else:
@@ -1353,10 +1369,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         t_solve += c3 - c2
         t_update += c4 - c3
         if not _all_finite(state.u, state.v, state.a):
-            log.complete = False
-            log.stop_reason = (f"non-finite response (NaN or Inf) at step {step + 1}, "
-                               f"t = {state.t:.6g} s; results up to t = {state.t - integ.dt:.6g} s "
-                               "are kept and marked incomplete")
+            _stop_non_finite(log, step, state.t, integ.dt)
             break
         log.steps_done = step + 1
         next_plan = integ.plan(t0 + (step + 1) * integ.dt)
@@ -1372,6 +1385,13 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
                   "record": t_record, "kernel": sum(v.kernel_time for v in system.vehicles),
                   "solver": solver.timers.as_dict()}
     return log
+
+
+def _stop_non_finite(log: RunLog, step: int, t: float, dt: float) -> None:
+    log.complete = False
+    log.stop_reason = (f"non-finite response (NaN or Inf) at step {step + 1}, "
+                       f"t = {t:.6g} s; results up to t = {t - dt:.6g} s "
+                       "are kept and marked incomplete")
 
 
 def _ZERO(n, _cache={}):
