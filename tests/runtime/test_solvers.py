@@ -286,12 +286,13 @@ def test_packed_blocks_path_matches_reference(all_off):
         lowrank.append(CouplingBlock(blk.dofs, L @ (1e4 * rng.normal(size=(3, m))),
                                      L @ (1e3 * rng.normal(size=(3, nv))), blk.C, L))
     r_b = rng.normal(size=n)
-    ref, fast = ReferenceSolver(), FastSolver()
-    for s in (ref, fast):
+    ref, fast, twice = ReferenceSolver(), FastSolver(), FastSolver(mode="resolve")
+    for s in (ref, fast, twice):
         s.setup(M, C, K, COEFFS, A_vv)
     packed = PackedBlocks.from_blocks(lowrank)
     rv_flat = np.concatenate(r_v)
     xa = stack(*ref.solve(lowrank, r_b, r_v))
-    for s in (fast, ref):
+    for s in (fast, ref, twice):
         xb = stack(*s.solve_packed(packed, r_b, rv_flat))
         assert np.linalg.norm(xb - xa) <= 1e-10 * np.linalg.norm(xa)
+    assert twice.timers.second_solves == (0 if all_off else 1)   # "resolve" keeps its path

@@ -498,6 +498,8 @@ class FastSolver(LinearSolver):
         right-hand sides concatenated in vehicle order: three compiled calls over all vehicles
         at once (the low-rank system, the Woodbury correction, the vehicles' back
         substitution), between them the one solve pair and the partial ones."""
+        if self.mode != "partial":       # the independent second-solve path unpacks
+            return super().solve_packed(packed, r_b, r_v_flat)
         t0 = time.perf_counter()
         rhs = np.array(r_b, dtype=float)
         if len(packed.vidx) == 0:
