@@ -85,7 +85,8 @@ def scenario_for(bridge: str, vehicles: list[dict], dt: float, n_steps: int, rou
 
 
 def measure(sc_dict, base, n_ref, n_fast):
-    """Per-step times of (a) and (b), the bridge-alone step, the ceiling and the kernel share."""
+    """Per-step times of (a) and (b) (whole time loop), the bridge-alone step, the ceiling and
+    the kernel share."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = load_scenario(sc_dict, base_dir=base)
@@ -121,13 +122,20 @@ def measure(sc_dict, base, n_ref, n_fast):
     out["ceiling_own"] = (t_factor + out["t_solve_own"]) / out["t_solve_own"]
 
     def step_time(solver_name, n):
-        system = CoupledSystem(br.M, br.C, br.K, sc.vehicles)
-        for v in sc.vehicles:
-            v.kernel_time = 0.0
-        solver = make_solver(solver_name)
-        log = run(system, integ, solver, n)
+        """Wall time per step of the whole time loop (`run`), set-up excluded: the difference
+        of a run of n steps and one of n // 3 steps, over the extra steps."""
+        walls = []
+        for steps in (max(n // 3, 1), n):
+            system = CoupledSystem(br.M, br.C, br.K, sc.vehicles)
+            for v in sc.vehicles:
+                v.kernel_time = 0.0
+            solver = make_solver(solver_name)
+            t0 = time.perf_counter()
+            log = run(system, integ, solver, steps)
+            walls.append((time.perf_counter() - t0, log.steps_done))
+        (w1, s1), (w2, s2) = walls
+        per = (w2 - w1) / max(s2 - s1, 1)
         t = log.timers
-        per = (t["blocks"] + t["rhs"] + t["solve"] + t["update"]) / max(log.steps_done, 1)
         out[f"{solver_name}_loop"] = {k: t[k] / max(log.steps_done, 1)
                                       for k in ("blocks", "rhs", "solve", "update")}
         return per, t["kernel"] / max(log.steps_done, 1), solver
