@@ -22,7 +22,6 @@ stamp ≤ 5 µs.
 from __future__ import annotations
 
 import argparse
-import re
 import statistics
 import subprocess
 import sys

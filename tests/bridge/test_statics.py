@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 E, NU = 2.0e11, 0.3
 G = E / (2 * (1 + NU))

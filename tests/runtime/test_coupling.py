@@ -5,7 +5,6 @@ References: Frýba's modal series (moving force), a DOP853 modal solution of the
 solver (a) for solver (b). All from vbgen.runtime.references or written here.
 """
 
-import math
 
 import numpy as np
 import pytest
@@ -13,7 +12,7 @@ import pytest
 from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
 from vbgen.runtime import references as R
 from vbgen.runtime.coupling import (CoupledSystem, GroundLane, MatrixVehicle, SinusoidalRoad,
-                                    SpeedLaw, Vehicle, numpy_stamp, run)
+                                    SpeedLaw, Vehicle, run)
 from vbgen.runtime.integrators import make_integrator
 from vbgen.runtime.roughness import smooth_profile
 from vbgen.runtime.solvers import make_solver

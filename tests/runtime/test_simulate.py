@@ -6,7 +6,6 @@ matrices) and for what a bad scenario must report.
 """
 
 import json
-import math
 import shutil
 import warnings
 from pathlib import Path

@@ -169,7 +169,6 @@ def rotate12(k_local: np.ndarray, lam: np.ndarray) -> np.ndarray:
     pylon and cross-beam elements) are rotated by re-indexing, exactly; the identity (members
     along +X) by a copy; the others by 3×3 products.
     """
-    ne = len(lam)
     out = np.empty_like(k_local)
     absl = np.abs(lam)
     signed_perm = np.all((absl == 0.0) | (absl == 1.0), axis=(1, 2)) & np.all(absl.sum(axis=2) == 1.0, axis=1)

@@ -29,7 +29,7 @@ from typing import Any, Sequence
 import numpy as np
 from numba import njit
 
-from ..errors import InputError, Problem, ProblemCollector, SimulationError
+from ..errors import InputError, Problem, SimulationError
 from ..yamlio import Node
 
 #: Discontinuity frequency φ0 of eqs. (3)–(5): 1/(2π) cycle/m.

@@ -28,7 +28,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError, Problem
-from ..yamlio import Node, load_yaml, to_plain
+from ..yamlio import Node, load_yaml
 from .coupling import SpeedLaw, Vehicle
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",

@@ -18,9 +18,7 @@ Wilson-θ → fast solver) and compares with an independent reference of
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 

@@ -95,7 +95,7 @@ class CompileResult:
                      f"{n}={v:g}" for n, v in zip(b.param_names, b.param_defaults)),
                  "  natural frequencies on rigid ground, undamped (Hz): " + ", ".join(
                      f"{f:.3f}" for f in self.frequencies_hz),
-                 f"  static contact forces (kN): " + ", ".join(
+                 "  static contact forces (kN): " + ", ".join(
                      f"{f / 1e3:.2f}" for f in self.static_forces)
                  + f"  (total {self.static_forces.sum() / 1e3:.2f})",
                  "  stage times (s): " + ", ".join(f"{k} {v:.3f}" for k, v in self.times.items())]

@@ -591,7 +591,6 @@ class _Loader:
                      "add at least one body with mass, cg and dofs")
         bodies: list[Body] = []
         for node in entries:
-            what = f"body {node.path}"
             if not self.check_keys(node, BODY_KEYS, ("name", "mass", "cg", "dofs"), what="a body"):
                 continue
             name = self.identifier(node.get("name"), "a body", node, RESERVED_OBJECT_NAMES)
