@@ -308,28 +308,39 @@ def _c64(x) -> np.ndarray:
 
 
 @njit(cache=True)
-def _contact_forces(dofs, N, dN, d2N, r, dr, d2r, u, a, ub, vb, ab, q, qd, Fst, Kvc, Cvc, Kcc,
-                    Ccc, Mc):  # pragma: no cover - compiled
-    """F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c (see Vehicle.contact_forces)."""
-    nc, w = dofs.shape
+def _contact_kinematics(dofs, N, dN, d2N, r, dr, d2r, u, a, xu, xv, xa, c0, nc):  # pragma: no cover
+    """Z, Ż, Z̈ of contacts c0 … c0+nc−1 (eqs. 25–28): the bridge displacement, velocity and
+    acceleration at the contact through N, N′, N″ at speed u and acceleration a, plus the
+    road profile r, r′u, r′a + r″u²."""
+    w = dofs.shape[1]
     Z = np.empty(nc)
     Zd = np.empty(nc)
     Zdd = np.empty(nc)
-    for i in range(nc):
+    for ii in range(nc):
+        c = c0 + ii
         s0 = 0.0
         s1 = 0.0
         s2 = 0.0
-        for k in range(w):
-            dk = dofs[i, k]
+        for kk in range(w):
+            dk = dofs[c, kk]
             if dk >= 0:
-                gu, gv, ga = ub[dk], vb[dk], ab[dk]
-                s0 += N[i, k] * gu
-                s1 += N[i, k] * gv + u * dN[i, k] * gu
-                s2 += (N[i, k] * ga + 2 * u * dN[i, k] * gv
-                       + (u * u * d2N[i, k] + a * dN[i, k]) * gu)
-        Z[i] = s0 + r[i]
-        Zd[i] = s1 + u * dr[i]
-        Zdd[i] = s2 + a * dr[i] + u * u * d2r[i]
+                gu, gv, ga = xu[dk], xv[dk], xa[dk]
+                s0 += N[c, kk] * gu
+                s1 += N[c, kk] * gv + u * dN[c, kk] * gu
+                s2 += (N[c, kk] * ga + 2 * u * dN[c, kk] * gv
+                       + (u * u * d2N[c, kk] + a * dN[c, kk]) * gu)
+        Z[ii] = s0 + r[c]
+        Zd[ii] = s1 + u * dr[c]
+        Zdd[ii] = s2 + a * dr[c] + u * u * d2r[c]
+    return Z, Zd, Zdd
+
+
+@njit(cache=True)
+def _contact_forces(dofs, N, dN, d2N, r, dr, d2r, u, a, ub, vb, ab, q, qd, Fst, Kvc, Cvc, Kcc,
+                    Ccc, Mc):  # pragma: no cover - compiled
+    """F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c (see Vehicle.contact_forces)."""
+    nc = dofs.shape[0]
+    Z, Zd, Zdd = _contact_kinematics(dofs, N, dN, d2N, r, dr, d2r, u, a, ub, vb, ab, 0, nc)
     nv = q.shape[0]
     F = np.empty(nc)
     for j in range(nc):
@@ -908,7 +919,6 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
     F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c, with q, q̇ at voff[i] of xu, xv and
     the bridge at the contacts from xu, xv, xa. ``lifted`` (per contact) becomes F < 0; the
     contacts where it has just turned True go to ``new``; returns how many."""
-    w = dofs.shape[1]
     for i in range(coff.shape[0] - 1):
         c0 = coff[i]
         nc = coff[i + 1] - c0
@@ -916,25 +926,7 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
         a = av[i]
         off = voff[i]
         nv = nvs[i]
-        Z = np.empty(nc)
-        Zd = np.empty(nc)
-        Zdd = np.empty(nc)
-        for ii in range(nc):
-            c = c0 + ii
-            s0 = 0.0
-            s1 = 0.0
-            s2 = 0.0
-            for kk in range(w):
-                dk = dofs[c, kk]
-                if dk >= 0:
-                    gu, gv, ga = xu[dk], xv[dk], xa[dk]
-                    s0 += N[c, kk] * gu
-                    s1 += N[c, kk] * gv + u * dN[c, kk] * gu
-                    s2 += (N[c, kk] * ga + 2 * u * dN[c, kk] * gv
-                           + (u * u * d2N[c, kk] + a * dN[c, kk]) * gu)
-            Z[ii] = s0 + r[c]
-            Zd[ii] = s1 + u * dr[c]
-            Zdd[ii] = s2 + a * dr[c] + u * u * d2r[c]
+        Z, Zd, Zdd = _contact_kinematics(dofs, N, dN, d2N, r, dr, d2r, u, a, xu, xv, xa, c0, nc)
         kv0 = kvoff[i]
         kc0 = kcoff[i]
         for j in range(nc):

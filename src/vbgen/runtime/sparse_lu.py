@@ -224,6 +224,13 @@ def _reach(indptr, indices, seeds, mark, tag, stack):  # pragma: no cover - comp
                 mark[i] = t
                 stack[top] = i
                 top += 1
+    return _marked(mark, t, lo, hi, count)
+
+
+@njit(cache=True)
+def _marked(mark, t, lo, hi, count):  # pragma: no cover - compiled
+    """The ``count`` positions in lo … hi with mark == t, ascending (one scan: cheaper than
+    sorting a visit order)."""
     out = np.empty(count, np.int64)
     at = 0
     for j in range(lo, hi + 1):
@@ -268,13 +275,7 @@ def _tree_reach(parent, seeds, mark, tag):  # pragma: no cover - compiled
             lo = min(lo, j)
             hi = max(hi, j)
             j = parent[j]
-    out = np.empty(count, np.int64)
-    at = 0
-    for j in range(lo, hi + 1):
-        if mark[j] == t:
-            out[at] = j
-            at += 1
-    return out
+    return _marked(mark, t, lo, hi, count)
 
 
 @njit(cache=True)
