@@ -105,3 +105,16 @@ def test_tree_reach_equals_graph_search():
         b = rng.normal(size=A.shape[0])
         x = np.linalg.solve(A.toarray(), b)
         assert np.allclose(F.back_at(F.forward(b), U), x[U], atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", ["spd", "nonsymmetric"])
+def test_inverse_block_matches_dense_inverse(kind):
+    """(A⁻¹)[rows, cols] from the partial solves equals the dense inverse's block."""
+    rng = np.random.default_rng(9)
+    A = grid_laplacian(19, 14) if kind == "spd" else nonsymmetric(180, rng)
+    F = SparseLU(A)
+    rows = np.unique(rng.choice(A.shape[0], size=12, replace=False))
+    cols = np.unique(np.concatenate([rows[:5], rng.choice(A.shape[0], size=4, replace=False)]))
+    Ainv = np.linalg.inv(A.toarray())
+    assert np.allclose(F.inverse_block(rows, cols), Ainv[np.ix_(rows, cols)], rtol=0,
+                       atol=1e-12 * np.abs(Ainv).max())

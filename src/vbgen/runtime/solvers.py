@@ -357,15 +357,19 @@ class FastSolver(LinearSolver):
         k_old, k_new = len(old), len(new)
         G = np.zeros((k_old + k_new, k_old + k_new))
         G[:k_old, :k_old] = self.G
-        for start in range(0, k_new, self.block):
-            cols = new[start: start + self.block]
-            E = np.zeros((self.n, len(cols)))
-            E[cols, np.arange(len(cols))] = 1.0
-            Zb = self.factor.solve_many(E)               # A_b⁻¹ E: columns of A_b⁻¹
-            G[:, k_old + start: k_old + start + len(cols)] = Zb[D]
-            if self._symmetric:
-                G[k_old + start: k_old + start + len(cols), :k_old] = Zb[old].T
-            else:
+        if self._symmetric:
+            # (A_b⁻¹)[D, new] by partial solves over what D reaches (a fraction of two whole
+            # solves per column); the rows of the old DOFs follow by symmetry
+            Gn = self.factor.inverse_block(D, new)
+            G[:, k_old:] = Gn
+            G[k_old:, :k_old] = Gn[:k_old].T
+        else:
+            for start in range(0, k_new, self.block):
+                cols = new[start: start + self.block]
+                E = np.zeros((self.n, len(cols)))
+                E[cols, np.arange(len(cols))] = 1.0
+                Zb = self.factor.solve_many(E)               # A_b⁻¹ E: columns of A_b⁻¹
+                G[:, k_old + start: k_old + start + len(cols)] = Zb[D]
                 Wb = self.factor.superlu.solve(E, trans="T")  # rows of A_b⁻¹ from A_b⁻ᵀ
                 G[k_old + start: k_old + start + len(cols), :k_old] = Wb[old].T
         self.D, self.G = D, np.asfortranarray(G)   # columns contiguous: gathered per contact

@@ -153,6 +153,19 @@ class SparseLU:
         return _back_partial(self._U[0], self._U[1], self._U[2], self._diag, self.perm_c,
                              c, rows, dofs, self._z)
 
+    def inverse_block(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """(A⁻¹)[rows, cols] (len(rows), len(cols)), one column at a time by a forward and a
+        back substitution over only the positions that ``rows`` and ``cols`` reach: for the
+        lane DOFs of a deck a fraction of two whole solves per column."""
+        rows = np.asarray(rows, np.int64)
+        cols = np.asarray(cols, np.int64)
+        if len(rows) == 0 or len(cols) == 0:
+            return np.zeros((len(rows), len(cols)))
+        reach = self.reach(np.concatenate([rows, cols]))
+        return _inverse_block(self._L[0], self._L[1], self._L[2], self._U[0], self._U[1],
+                              self._U[2], self._diag, self.perm_r, self.perm_c, reach, rows,
+                              cols)
+
     def forward_sparse_update(self, c: np.ndarray, dofs: np.ndarray, w: np.ndarray,
                               columns: np.ndarray | None = None) -> None:
         """c ← c − L⁻¹ Pr E w in place, E the unit columns of ``dofs`` (unique)."""
@@ -276,6 +289,36 @@ def _tree_reach(parent, seeds, mark, tag):  # pragma: no cover - compiled
             hi = max(hi, j)
             j = parent[j]
     return _marked(mark, t, lo, hi, count)
+
+
+@njit(cache=True)
+def _inverse_block(Lp, Li, Lx, Up, Ui, Ux, d, pr, pc, reach, rows, cols):  # pragma: no cover
+    """(A⁻¹)[rows, cols]: per column j, c = L⁻¹ Pr e_j and z = U⁻¹ c over ``reach`` only
+    (ascending, closed under both graphs and containing rows and cols, so nothing outside it
+    is ever non-zero or needed)."""
+    n = d.shape[0]
+    z = np.zeros(n)
+    out = np.empty((rows.shape[0], cols.shape[0]))
+    nr = reach.shape[0]
+    for q in range(cols.shape[0]):
+        for a in range(nr):
+            z[reach[a]] = 0.0
+        z[pr[cols[q]]] = 1.0
+        for a in range(nr):                      # forward, ascending
+            j = reach[a]
+            zj = z[j]
+            if zj != 0.0:
+                for k in range(Lp[j], Lp[j + 1]):
+                    z[Li[k]] -= Lx[k] * zj
+        for a in range(nr - 1, -1, -1):          # back, descending
+            j = reach[a]
+            acc = z[j]
+            for k in range(Up[j], Up[j + 1]):
+                acc -= Ux[k] * z[Ui[k]]
+            z[j] = acc / d[j]
+        for b in range(rows.shape[0]):
+            out[b, q] = z[pc[rows[b]]]
+    return out
 
 
 @njit(cache=True)
