@@ -519,9 +519,9 @@ class FastSolver(LinearSolver):
     def _packed_step(self, packed, rhs, rv, t0):
         vidx, m_sz, k_sz, dofs = packed.vidx, packed.m_sz, packed.k_sz, packed.dofs
         Dflat, Bflat, Cflat, Lflat = packed.D, packed.B, packed.C, packed.L
-        U, loc, Lf, Qf = _lowrank_system(self._ainv_flat, self._ainv_off, self._nv, self._rv_off,
-                                         vidx, m_sz, k_sz, dofs, Dflat, Bflat, Cflat, Lflat, rv,
-                                         rhs, self._scratch)
+        U, loc, Lf, Qf, keff = _lowrank_system(self._ainv_flat, self._ainv_off, self._nv,
+                                               self._rv_off, vidx, m_sz, k_sz, dofs, Dflat,
+                                               Bflat, Cflat, Lflat, rv, rhs, self._scratch)
         pU = self.pos[U]
         if pU.min() < 0:                 # a DOF outside the precomputed G: extend it
             self._extend(U[pU < 0])
@@ -532,7 +532,7 @@ class FastSolver(LinearSolver):
         rows, cols = self._reach(U)
         yU = self.factor.back_at(c, U, rows)
         t3 = time.perf_counter()
-        w = _woodbury_lowrank(self.G, pU, Lf, Qf, yU, m_sz, k_sz, loc)
+        w = _woodbury_lowrank(self.G, pU, Lf, Qf, yU, m_sz, keff, loc)
         t4 = time.perf_counter()
         self.factor.forward_sparse_update(c, U, w, cols)
         t5 = time.perf_counter()
@@ -707,7 +707,8 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
                     Lflat, rv, rhs, where):  # pragma: no cover - compiled
     """All active vehicles' share of the low-rank system at once: the touched DOFs U (in
     order of first appearance), each block entry's index in U (``loc``), Lf (|U|, K) with the
-    contacts' factors, Qf (K, |U|) with Q_i = L_i⁺ S_i, and rhs[dofs] −= B_i A_vv⁻¹ r_v,i.
+    contacts' factors F_i, Qf (K, |U|) with Q_i = F_i⁺ S_i, the rank of each F_i (K is their
+    sum), and rhs[dofs] −= B_i A_vv⁻¹ r_v,i.
     ``where`` is a DOF-sized scratch of −1 (left so)."""
     nact = vidx.shape[0]
     ntot = dofs.shape[0]
@@ -728,6 +729,7 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
         K += k_sz[i]
     Lf = np.zeros((mU, K))
     Qf = np.zeros((K, mU))
+    keff = np.empty(nact, np.int64)
     at = 0
     col = 0
     oD = oB = oC = oL = 0
@@ -746,15 +748,28 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
         oC += n * m
         oL += m * k
         F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv[rv_off[v]: rv_off[v + 1]])
+        # a rank-deficient L gives zero padding columns at the end of F: leave them out, so
+        # the Woodbury system has the size of the rank (its cost is cubic in it)
+        rank = k
+        while rank > 0:
+            zero = True
+            for r in range(m):
+                if F[r, rank - 1] != 0.0 or Q[rank - 1, r] != 0.0:
+                    zero = False
+                    break
+            if not zero:
+                break
+            rank -= 1
+        keff[i] = rank
         for r in range(m):
             lr = loc[at + r]
-            for j in range(k):
+            for j in range(rank):
                 Lf[lr, col + j] = F[r, j]
                 Qf[col + j, lr] = Q[j, r]
             rhs[dofs[at + r]] -= br[r]
         at += m
-        col += k
-    return U[:mU].copy(), loc, Lf, Qf
+        col += rank
+    return U[:mU].copy(), loc, Lf[:, :col].copy(), Qf[:col].copy(), keff
 
 
 @njit(cache=True)
