@@ -389,9 +389,9 @@ class FastSolver(LinearSolver):
     def solve(self, blocks, r_b, r_v):
         """Condense the vehicles, solve with the fixed factorisation and correct (Woodbury).
 
-        With every active block carrying its factor L, S = Σ L_i Q_i (Q_i = L_i⁺ S_i, exact as
-        S_i's columns lie in range L_i) and the system is (I + Q G L) w = Q y_U of the size of
-        the number of contacts; otherwise (I + S G) w = S y_U of the size of the touched DOFs.
+        With every active block carrying its factor L the step takes the packed low-rank path
+        (:meth:`solve_packed`: S = Σ F_i Q_i, a system of the size of the contacts); otherwise
+        (I + S G) w = S y_U of the size of the touched DOFs.
         """
         self._check(blocks, r_v)
         t0 = time.perf_counter()
@@ -399,7 +399,7 @@ class FastSolver(LinearSolver):
         active = [i for i, b in enumerate(blocks) if len(b.dofs)]
         U = None
         lowrank = bool(active) and all(blocks[i].L is not None for i in active)
-        if lowrank and self.mode == "partial" and all(len(r_v[i]) for i in active):
+        if lowrank:
             return self._solve_packed(blocks, active, rhs, r_v, t0)
         if active:
             if len(active) == 1:  # one vehicle: its DOFs are already unique
@@ -409,35 +409,16 @@ class FastSolver(LinearSolver):
                 allidx = np.concatenate([np.asarray(blocks[i].dofs, np.int64) for i in active])
                 U, inv = np.unique(allidx, return_inverse=True)
             m = len(U)
-            if lowrank:
-                K = sum(blocks[i].L.shape[1] for i in active)
-                Lf = np.zeros((m, K))
-                Qf = np.zeros((K, m))
-            else:
-                S = np.zeros((m, m))
-            at = col = 0
+            S = np.zeros((m, m))
+            at = 0
             for i in active:
                 blk = blocks[i]
                 mi = len(blk.dofs)
                 loc = inv[at: at + mi]
                 at += mi
-                rv = np.asarray(r_v[i], float)
-                if lowrank and rv.shape[0]:
-                    # compiled: condensation, Q_i = L_i⁺ S_i, B_i A_vv⁻¹ r_v and their
-                    # scatter into Lf, Qf and the right-hand side, in one call
-                    _condense_into(self.Ainv[i], _c(blk.D), _c(blk.B), _c(blk.C), _c(blk.L),
-                                   rv, loc, col, np.asarray(blk.dofs, np.int64), Lf, Qf, rhs)
-                    col += blk.L.shape[1]
-                    continue
                 Si, BA = self._condense(self.Ainv[i], blk)
-                if lowrank:
-                    k = blk.L.shape[1]
-                    Lf[loc, col: col + k] = blk.L
-                    Qf[col: col + k, loc] = np.linalg.pinv(blk.L) @ Si
-                    col += k
-                else:
-                    S[np.ix_(loc, loc)] += Si
-                rhs[blk.dofs] -= BA @ rv  # dofs unique per vehicle
+                S[np.ix_(loc, loc)] += Si
+                rhs[blk.dofs] -= BA @ np.asarray(r_v[i], float)  # dofs unique per vehicle
             if np.any(self.pos[U] < 0):
                 self._extend(U[self.pos[U] < 0])
         t1 = time.perf_counter()
@@ -453,13 +434,8 @@ class FastSolver(LinearSolver):
                 y = self.factor.back(c)
                 yU = y[U]
             t_a = time.perf_counter()
-            if lowrank:
-                H = _g_times_sparse(self.G, p, Lf)            # (A_b⁻¹)_UU L, L sparse
-                wk = np.linalg.solve(np.eye(Lf.shape[1]) + Qf @ H, Qf @ yU)
-                w = Lf @ wk
-            else:
-                GU = self.G[np.ix_(p, p)]
-                w = np.linalg.solve(np.eye(m) + S @ GU, S @ yU)
+            GU = self.G[np.ix_(p, p)]
+            w = np.linalg.solve(np.eye(m) + S @ GU, S @ yU)
             t_b = time.perf_counter()
             if self.mode == "partial":
                 # the correction load −E_U w enters the forward substitution over the columns
@@ -502,8 +478,6 @@ class FastSolver(LinearSolver):
         right-hand sides concatenated in vehicle order: three compiled calls over all vehicles
         at once (the low-rank system, the Woodbury correction, the vehicles' back
         substitution), between them the one solve pair and the partial ones."""
-        if self.mode != "partial":       # the independent second-solve path unpacks
-            return super().solve_packed(packed, r_b, r_v_flat)
         t0 = time.perf_counter()
         rhs = np.array(r_b, dtype=float)
         if len(packed.vidx) == 0:
@@ -529,14 +503,26 @@ class FastSolver(LinearSolver):
         t1 = time.perf_counter()
         c = self.factor.forward(rhs)
         t2 = time.perf_counter()
-        rows, cols = self._reach(U)
-        yU = self.factor.back_at(c, U, rows)
+        partial = self.mode == "partial"
+        if partial:
+            rows, cols = self._reach(U)
+            yU = self.factor.back_at(c, U, rows)
+        else:                            # "resolve": whole back substitution, second solve
+            y = self.factor.back(c)
+            yU = y[U]
         t3 = time.perf_counter()
         w = _woodbury_lowrank(self.G, pU, Lf, Qf, yU, m_sz, keff, loc)
         t4 = time.perf_counter()
-        self.factor.forward_sparse_update(c, U, w, cols)
-        t5 = time.perf_counter()
-        x_b = self.factor.back(c)
+        if partial:
+            self.factor.forward_sparse_update(c, U, w, cols)
+            t5 = time.perf_counter()
+            x_b = self.factor.back(c)
+        else:
+            t5 = time.perf_counter()
+            e = np.zeros(self.n)
+            e[U] = w
+            x_b = y - self.factor.solve(e)
+            self.timers.second_solves += 1
         t6 = time.perf_counter()
         xv = _vehicle_back(self._ainv_flat, self._ainv_off, self._nv, self._rv_off, vidx, m_sz,
                            dofs, Cflat, rv, x_b)
@@ -671,35 +657,6 @@ def _range_factor(L):  # pragma: no cover - compiled
         for r in range(m):
             F[r, i] = Qm[i, r]
     return F, Qm                         # rows ≥ kept of Qm are zero: padding
-
-
-@njit(cache=True)
-def _condense_into(Ainv, D, B, C, L, rv, loc, col, dofs, Lf, Qf, rhs):  # pragma: no cover
-    """One vehicle's share of the low-rank system, written in place: Lf[loc, col:col+k] = L,
-    Qf[col:col+k, loc] = L⁺ S and rhs[dofs] −= B A_vv⁻¹ r_v (``dofs`` unique)."""
-    F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv)
-    m, k = L.shape
-    for a in range(m):
-        la = loc[a]
-        for j in range(k):
-            Lf[la, col + j] = F[a, j]
-            Qf[col + j, la] = Q[j, a]
-        rhs[dofs[a]] -= br[a]
-
-
-@njit(cache=True)
-def _g_times_sparse(G, p, Lf):  # pragma: no cover - compiled
-    """G[p][:, p] @ Lf using only the non-zeros of Lf (each contact's column has a few)."""
-    m, k = Lf.shape
-    H = np.zeros((m, k))
-    for r in range(m):
-        pr = p[r]
-        for c in range(k):
-            v = Lf[r, c]
-            if v != 0.0:
-                for q in range(m):
-                    H[q, c] += G[p[q], pr] * v
-    return H
 
 
 @njit(cache=True)
