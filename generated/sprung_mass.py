@@ -201,6 +201,27 @@ def stamp(p, dofs, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb, k
 
 
 @njit(cache=True)
+def stamp_many(P, sel, coff, ccoff, vcoff, nvoff, dofs, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb,
+               kbb, cbv, kbv, cvb, kvb, pb, pv):
+    """``stamp`` for several vehicles of this kind in one call. Vehicle sel[i] of a fleet has
+    the parameters P[i], its contacts at rows coff[sel[i]]:coff[sel[i] + 1] of dofs, N, dN,
+    d2N, r, dr, d2r and pb, its speed and acceleration at u[sel[i]], a[sel[i]], its pair
+    outputs at rows ccoff[sel[i]]: (mbb, cbb, kbb) and vcoff[sel[i]]: (cbv, kbv, cvb, kvb),
+    and its rows of pv at nvoff[sel[i]]:."""
+    for ii in range(sel.shape[0]):
+        i = sel[ii]
+        c0 = coff[i]
+        c1 = coff[i + 1]
+        p0 = ccoff[i]
+        p1 = ccoff[i + 1]
+        q0 = vcoff[i]
+        q1 = vcoff[i + 1]
+        stamp(P[ii], dofs[c0:c1], N[c0:c1], dN[c0:c1], d2N[c0:c1], u[i], a[i], r[c0:c1],
+              dr[c0:c1], d2r[c0:c1], mbb[p0:p1], cbb[p0:p1], kbb[p0:p1], cbv[q0:q1],
+              kbv[q0:q1], cvb[q0:q1], kvb[q0:q1], pb[c0:c1], pv[nvoff[i]:nvoff[i + 1]])
+
+
+@njit(cache=True)
 def contact_forces(p, q, qd, Zc, Zcd, Zcdd, out):
     """Contact forces (N, positive pressing down) into out (NC,):
     F = Fst + Kvc^T q + Cvc^T qd + Kcc Zc + Ccc Zcd + Mc Zcdd."""

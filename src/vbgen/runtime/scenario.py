@@ -103,16 +103,18 @@ def _cache_root() -> Path:
 def compiled_module(path: Path, node: Node, problems: list[Problem]):
     """Import the generated module of a vehicle YAML, compiling it into the cache if needed.
 
-    The cache key hashes the file's bytes, the vbgen version and the sympy version, so an edit
-    of the file or an upgrade recompiles.
+    The cache key hashes the file's bytes, the vbgen version, the sympy version and the
+    templates, so an edit of the file or of a template, or an upgrade, recompiles.
     """
     import sympy
 
     from ..atomic import write_atomic, write_if_changed
     from ..vehicle.compiler import compile_file
+    from ..vehicle.emit import template_digest
 
     data = path.read_bytes()
-    key = hashlib.sha256(data + f"|vbgen {__version__}|sympy {sympy.__version__}".encode()).hexdigest()
+    key = hashlib.sha256(data + f"|vbgen {__version__}|sympy {sympy.__version__}"
+                         f"|templates {template_digest()}".encode()).hexdigest()
     name = f"v_{key[:20]}"
     root = _cache_root()
     pkg = root / "vbgen_cache"

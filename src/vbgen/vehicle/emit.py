@@ -39,6 +39,17 @@ from ..errors import DerivationError, Problem
 from .extract import VehicleBlocks
 
 TEMPLATE = "vehicle_module.py.jinja"
+
+
+def template_digest() -> str:
+    """sha256 over the templates a generated module is rendered from (part of the cache key of
+    vehicles compiled on demand: a template change recompiles them)."""
+    h = hashlib.sha256()
+    folder = resources.files("vbgen.templates")
+    for entry in sorted(folder.iterdir(), key=lambda e: e.name):
+        if entry.name.endswith(".jinja"):
+            h.update(entry.name.encode() + b"\0" + entry.read_bytes() + b"\0")
+    return h.hexdigest()
 #: A binary arithmetic operator in printed code (``**`` counts once; a leading minus of a
 #: number or name counts too, as a negation).
 _OPERATOR = re.compile(r"\*\*|[-+*/]")
