@@ -1058,8 +1058,26 @@ class _Fleet:
         self.vals = np.zeros(0)      # the last step's block values (checked for NaN/Inf)
         self.empty = [(np.zeros(0, np.int64), np.zeros((0, 0)), np.zeros((0, n)), np.zeros((n, 0)))
                       for n in nvs]
+        # vehicles of one generated module are stamped by its ``stamp_many`` in one call; the
+        # others (hand-made vehicles, modules generated before stamp_many) one by one
+        self.stamp_groups = []
+        groups = {}
+        for i, v in enumerate(vs):
+            if hasattr(v.module, "stamp_many"):
+                groups.setdefault(id(v.module), (v.module, []))[1].append(i)
+        grouped = set()
+        for module, sel in groups.values():
+            grouped.update(sel)
+            P = np.ascontiguousarray(np.array([vs[i].p for i in sel], dtype=float))
+            args = (P, np.array(sel, np.int64), self.coff, self.ccoff, self.vcoff, self.nvoff,
+                    de0, N0, dN0, d2N0, self.uv[0], self.av[0], r0, dr0, d2r0, self.mbb,
+                    self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb, self.pb,
+                    self.pv)
+            self.stamp_groups.append(([vs[i] for i in sel], module.stamp_many, args))
         self.stamp_args = []
         for i, v in enumerate(vs):
+            if i in grouped:
+                continue
             a, b = int(self.coff[i]), int(self.coff[i + 1])
             pa, pz = int(self.ccoff[i]), int(self.ccoff[i + 1])
             qa, qz = int(self.vcoff[i]), int(self.vcoff[i + 1])
@@ -1068,7 +1086,7 @@ class _Fleet:
             tail = (r0[a:b], dr0[a:b], d2r0[a:b], self.mbb[pa:pz], self.cbb[pa:pz],
                     self.kbb[pa:pz], self.cbv[qa:qz], self.kbv[qa:qz], self.cvb[qa:qz],
                     self.kvb[qa:qz], self.pb[a:b], self.pv[va:vz])
-            self.stamp_args.append((v, v.module.stamp, head, tail))
+            self.stamp_args.append((i, v, v.module.stamp, head, tail))
         # contact-force data (compiled path when every Mc is a vector, as generated modules give)
         self.fast_forces = all(np.ndim(v.Mc) == 1 for v in vs)
         self.Fst = np.concatenate([np.asarray(v.Fst, float) for v in vs])
@@ -1083,6 +1101,9 @@ class _Fleet:
             self.kcoff = _offsets([v.nc * v.nc for v in vs])
         self.lifted = np.zeros(nct, bool)
         self.new_lift = np.zeros(nct, np.int64)
+        # vbgen's own lane and roughness: the kinematics in one compiled call per time
+        from vbgen.runtime.fused import FleetKinematics
+        self.kinematics = FleetKinematics(self) if FleetKinematics.usable(self) else None
 
     # -- contact kinematics -----------------------------------------------------------------
     def evaluate(self, t: float, slot: int, t_other: float | None = None) -> None:
@@ -1097,6 +1118,20 @@ class _Fleet:
             want[1 - slot] = t_other
         if want[0] is None and want[1] is None:
             return
+        if self.kinematics is not None:
+            if t_other is not None and self.tag[1 - slot] != t_other:
+                want[1 - slot] = t_other     # one compiled call per time, any fleet size
+            done = True
+            for k in (0, 1):
+                if want[k] is not None:
+                    self.tag[k] = None
+                    if self.kinematics(want[k], k):
+                        done = False      # refused: the Python path raises with context
+                        break
+                    self.tag[k] = want[k]
+            if done:
+                return
+            want = [w if self.tag[k] != w else None for k, w in enumerate(want)]
         if self.batched:
             try:
                 self._batched(want)
@@ -1155,19 +1190,41 @@ class _Fleet:
         return self.slot[k][0], self.slot[k][2]
 
     # -- one step ---------------------------------------------------------------------------
+    def stamp(self, t: float) -> None:
+        """Contact kinematics at t in slot 0, then every vehicle's generated ``stamp`` (one
+        ``stamp_many`` call per generated module)."""
+        self.evaluate(t, 0)
+        pc = time.perf_counter
+        for vs, many, args in self.stamp_groups:
+            c0 = pc()
+            many(*args)
+            share = (pc() - c0) / len(vs)
+            for v in vs:
+                v.kernel_time += share
+        if self.stamp_args:
+            uv, av = self.uv[0].tolist(), self.av[0].tolist()
+            for i, v, stamp, head, tail in self.stamp_args:
+                c0 = pc()
+                stamp(*head, uv[i], av[i], *tail)
+                v.kernel_time += pc() - c0
+
+    def packed(self, U, vals) -> PackedBlocks:
+        """The blocks of the last ``_fleet_step`` (its U and vals, with ``meta``/``sec``) as
+        :class:`~vbgen.runtime.solvers.PackedBlocks`."""
+        tD, tB, _, tL = self.sec.tolist()
+        meta = self.meta
+        act = meta[:, 0] > 0
+        return PackedBlocks(np.flatnonzero(act).astype(np.int64), meta[act, 0], meta[act, 1],
+                            U, vals[:tD], vals[tD: tD + tB], vals[tD + tB: tD + 2 * tB],
+                            vals[tD + 2 * tB:])
+
     def blocks(self, t, coefficients, skip_k, hK, hC, hM, apply_out, P, loc, out,
                packed: bool = False):
         """Solver blocks of every vehicle at t into ``out`` (by system index), or with
         ``packed`` returned as one :class:`~vbgen.runtime.solvers.PackedBlocks` (vehicle indices
         local to the fleet); adds the vehicles' terms of M·hM + C·hC + K·hK into ``apply_out``
         and their load into ``P``."""
-        self.evaluate(t, 0)
-        uv, av = self.uv[0].tolist(), self.av[0].tolist()
-        pc = time.perf_counter
-        for i, (v, stamp, head, tail) in enumerate(self.stamp_args):
-            c0 = pc()
-            stamp(*head, uv[i], av[i], *tail)
-            v.kernel_time += pc() - c0
+        self.stamp(t)
         cM, cC, cK = coefficients
         U, vals = _fleet_step(self.coff, self.dofs_e0, self.N0, self.cc, self.ccoff, self.vc,
                               self.vcoff, self.mbb, self.cbb, self.kbb, self.cbv, self.kbv,
@@ -1175,14 +1232,11 @@ class _Fleet:
                               self.Kv, self.mvoff, loc, self.scratch, self.meta, self.sec, cM, cC,
                               cK, skip_k, self.voff, hK, hC, hM, apply_out, P)
         self.vals = vals
+        if packed:
+            return self.packed(U, vals)
         tD, tB, _, tL = self.sec.tolist()
         Ds, Bs, Cs = vals[:tD], vals[tD: tD + tB], vals[tD + tB: tD + 2 * tB]
         Ls = vals[tD + 2 * tB:]
-        if packed:
-            meta = self.meta
-            act = meta[:, 0] > 0
-            return PackedBlocks(np.flatnonzero(act).astype(np.int64), meta[act, 0],
-                                meta[act, 1], U, Ds, Bs, Cs, Ls)
         uo = oD = oB = oL = 0
         index, nvs = self.index, self.nvs_list
         for i, (m, k) in enumerate(self.meta.tolist()):
@@ -1251,7 +1305,7 @@ class RunLog:
 
 def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         record: Callable | None = None, progress: Callable | None = None,
-        warn: Callable | None = None) -> RunLog:
+        warn: Callable | None = None, compiled_step: bool = True) -> RunLog:
     """Integrate the coupled system ``n_steps`` steps of ``integ.dt`` from t0.
 
     ``solver`` is set up here with the integrator's coefficients (and told the lane DOFs).
@@ -1265,6 +1319,11 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     kinematics, stamps, local and effective blocks, load and coupling terms), ``rhs`` the
     integrator history and the bridge's M·hM + C·hC (+ K·hK), ``solve`` the linear solver,
     ``update`` the integrator update, ``record`` the contact forces at t_{n+1} and ``record``.
+    With one fleet of every vehicle and the fast solver in "partial" mode, the step's
+    coupled-only work after the stamps is one compiled call (:mod:`vbgen.runtime.fused`; its
+    time is in ``solve``, their number in ``compiled_steps``); ``compiled_step=False`` takes
+    the same work stage by stage (the solver's own timers then split it; the results agree to
+    round-off).
     """
     log = RunLog()
     coeffs = integ.coefficients
@@ -1301,6 +1360,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     if record:
         record(0, state, forces_at(state, plan.t_eval))
     t_blocks = t_rhs = t_solve = t_update = t_record = 0.0
+    n_compiled = 0
     nb, size = system.nb, system.size
     Mb, Kb = system.Mb, system.Kb
     skip_k = not integ.needs_hK
@@ -1312,6 +1372,13 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     packed = (hasattr(solver, "solve_packed") and len(fleets) == 1
               and fleets[0].index == list(range(nveh))
               and all(v.nv > 0 for v in system.vehicles))
+    # ... and with the fast solver's default mode, the coupled-only work of a step is one
+    # compiled call (vbgen.runtime.fused) after the stamps
+    fused = None
+    if compiled_step and packed and plan.load_times == (plan.t_eval,):
+        from vbgen.runtime.fused import CoupledStep
+        if CoupledStep.usable(solver, fleets, nveh):
+            fused = CoupledStep(fleets[0], solver, size, loc)
     next_plan = plan
     for step in range(n_steps):
         plan = next_plan
@@ -1324,41 +1391,51 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             rb += Kb @ hK[:nb]
         out[:nb] = rb
         c1 = time.perf_counter()
-        blocks = [None] * nveh
         P = np.zeros(size)
-        if packed:
-            blocks = fleets[0].blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc,
-                                      None, packed=True)
+        if fused is not None:
+            x, ok, whole = _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver,
+                                       nb)
+            c3 = time.perf_counter()
+            t_blocks += fused.t_stamp
+            t_solve += c3 - c1 - fused.t_stamp
+            n_compiled += whole
         else:
-            for f in fleets:
-                f.blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc, blocks)
-        # rhs = P̃ + M·hM + C·hC + K·hK; the load at t_eval came with the blocks, a load at
-        # other times (HHT-α with an interpolated load) comes through the general path
-        if plan.load_times == (plan.t_eval,):
-            P *= plan.load_weights[0]
-            P += out
-            rhs = P
-        else:
-            rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
-                      for ti, w in zip(plan.load_times, plan.load_weights)) + out
-        c2 = time.perf_counter()
-        if not (_finite(rhs) and all(_finite(f.vals) for f in fleets)):
+            blocks = [None] * nveh
+            if packed:
+                blocks = fleets[0].blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P,
+                                          loc, None, packed=True)
+            else:
+                for f in fleets:
+                    f.blocks(plan.t_eval, coeffs, skip_k, hK, hC, hM, out, P, loc, blocks)
+            # rhs = P̃ + M·hM + C·hC + K·hK; the load at t_eval came with the blocks, a load
+            # at other times (HHT-α with an interpolated load) comes through the general path
+            if plan.load_times == (plan.t_eval,):
+                P *= plan.load_weights[0]
+                P += out
+                rhs = P
+            else:
+                rhs = sum(w * (P if ti == plan.t_eval else system.load(system.blocks(ti)))
+                          for ti, w in zip(plan.load_times, plan.load_weights)) + out
+            c2 = time.perf_counter()
             # a NaN/Inf load or block makes x non-finite whatever the solver does (and some
             # solvers' dense kernels refuse such input): stop here, as for a non-finite state
+            ok = _finite(rhs) and all(_finite(f.vals) for f in fleets)
+            if ok:
+                if packed:
+                    x_b, x_v = solver.solve_packed(blocks, rhs[:nb], rhs[nb:])
+                else:
+                    x_b, x_v = solver.solve(blocks, rhs[:nb], [rhs[s] for s in vsl])
+                x = np.concatenate([x_b] + list(x_v))
+            c3 = time.perf_counter()
+            t_blocks += c2 - c1
+            t_solve += c3 - c2
+        if not ok:
             _stop_non_finite(log, step, t0 + (step + 1) * integ.dt, integ.dt)
             break
-        if packed:
-            x_b, x_v = solver.solve_packed(blocks, rhs[:nb], rhs[nb:])
-        else:
-            x_b, x_v = solver.solve(blocks, rhs[:nb], [rhs[s] for s in vsl])
-        c3 = time.perf_counter()
-        x = np.concatenate([x_b] + list(x_v))
         state = integ.update(state, x)
         state = State(t0 + (step + 1) * integ.dt, state.u, state.v, state.a)
         c4 = time.perf_counter()
-        t_blocks += c2 - c1
         t_rhs += c1 - c0
-        t_solve += c3 - c2
         t_update += c4 - c3
         if not _all_finite(state.u, state.v, state.a):
             _stop_non_finite(log, step, state.t, integ.dt)
@@ -1375,8 +1452,28 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             progress(step + 1, n_steps)
     log.timers = {"blocks": t_blocks, "rhs": t_rhs, "solve": t_solve, "update": t_update,
                   "record": t_record, "kernel": sum(v.kernel_time for v in system.vehicles),
-                  "solver": solver.timers.as_dict()}
+                  "solver": solver.timers.as_dict(), "compiled_steps": n_compiled}
     return log
+
+
+def _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver, nb):
+    """A step's blocks and solve through :class:`~vbgen.runtime.fused.CoupledStep`: the
+    stamps, then one compiled call. A touched DOF outside the solver's precomputed G is added
+    to it, and that step is solved by the packed path (``P`` then holds the right-hand side).
+    Returns (x, ok, whole): ok is False when the load or a block is not finite (nothing
+    solved); whole is True when the compiled call solved the step."""
+    from vbgen.runtime.fused import EXTEND, NON_FINITE
+    f = fused.fleet
+    c0 = time.perf_counter()
+    f.stamp(plan.t_eval)
+    fused.t_stamp = time.perf_counter() - c0
+    status, U, vals = fused(coeffs, skip_k, hK, hC, hM, out, P, plan.load_weights[0])
+    if status == NON_FINITE:
+        return None, False, False
+    if status == EXTEND:
+        x_b, x_v = solver.solve_packed(f.packed(U, vals), P[:nb], P[nb:])
+        return np.concatenate([x_b] + list(x_v)), True, False
+    return fused.x, True, True
 
 
 def _stop_non_finite(log: RunLog, step: int, t: float, dt: float) -> None:

@@ -1,0 +1,202 @@
+"""The compiled coupled step (vbgen.runtime.fused) and the cache guard of its kernels
+(vbgen.runtime.jitdeps).
+
+References: the same run stage by stage (``run(..., compiled_step=False)``: the fleet's blocks,
+then ``FastSolver.solve_packed``'s separate kernels with Python between them), and the
+reference solver (assemble and factorise the whole coupled matrix every step), an independent
+path. test_loop_overhead.py also checks ``run`` with the fast solver against a time loop
+written from the per-vehicle methods.
+"""
+
+import subprocess
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
+from vbgen.errors import SimulationError
+from vbgen.runtime import fused, jitdeps
+from vbgen.runtime.coupling import CoupledSystem, SinusoidalRoad, SpeedLaw, Vehicle, run
+from vbgen.runtime.integrators import make_integrator
+from vbgen.runtime.scenario import load_scenario
+from vbgen.runtime.solvers import FastSolver, make_solver
+
+
+def _system():
+    """Four vehicles on a 30 m beam with 10 m approaches: all start on the approach or the
+    deck, cross it and leave (so the touched DOFs change, and steps with no vehicle on the
+    deck occur at the end)."""
+    lane = BeamLane(30.0, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=10.0)
+    road = SinusoidalRoad(0.003, 3.1, phase=0.2)
+    C = 2e-4 * lane.K + 0.3 * lane.M
+    vs = [
+        Vehicle("a", two_axle(6000.0, 9000.0, 4e5, 5e5, 8e3, 9e3, 1.6, 2.4, mc=40.0), lane,
+                road, start=14.0, speed=SpeedLaw.piecewise(12.0, [(0.4, 3.0), (0.5, -2.0)])),
+        Vehicle("b", quarter_car(900.0, 80.0, 6e4, 2e3, 5e5, 300.0), lane, road,
+                start=9.0, speed=SpeedLaw.constant(15.0)),
+        Vehicle("c", sprung_mass(1500.0, 3e5, 1e3), lane, road, start=5.0,
+                speed=SpeedLaw.constant(13.0)),
+        Vehicle("d", two_axle(5000.0, 7000.0, 3e5, 3e5, 6e3, 6e3, 1.2, 1.8), lane, road,
+                start=1.0, speed=SpeedLaw.constant(14.0)),
+    ]
+    return CoupledSystem(lane.M, C, lane.K, vs)
+
+
+def _run(solver, n, method=("wilson", {}), **kw):
+    system = _system()
+    rec = []
+    log = run(system, make_integrator(method[0], 5e-3, **method[1]), solver, n,
+              record=lambda k, st, F: rec.append((st.u.copy(), np.concatenate(F))), **kw)
+    assert log.complete and len(rec) == n + 1
+    return log, np.array([r[0] for r in rec]), np.array([r[1] for r in rec]), system
+
+
+@pytest.mark.parametrize("method", [("wilson", {}), ("newmark", {}), ("hht", {"alpha": -0.1})])
+def test_compiled_step_equals_the_stage_by_stage_path(method):
+    n = 700    # 3.5 s: every vehicle enters, crosses and has left by the end
+    log, U, F, system = _run(make_solver("fast"), n, method)
+    assert log.timers["compiled_steps"] == n
+    log2, U2, F2, _ = _run(make_solver("fast"), n, method, compiled_step=False)
+    assert log2.timers["compiled_steps"] == 0
+    # the same kernels in the same order: equal to round-off
+    scale = np.abs(U2).max()
+    assert np.abs(U - U2).max() <= 1e-12 * scale
+    assert np.abs(F - F2).max() <= 1e-12 * np.abs(F2).max()
+    nb = system.nb
+    # the run did what it claims: the deck moved, and at the end no vehicle is on it
+    assert np.ptp(U[:, :nb]) > 0
+    assert not any(v.contact_state(n * 5e-3).on_bridge.any() for v in system.vehicles)
+
+
+def test_compiled_step_agrees_with_the_reference_solver_and_extends_G():
+    """With no memory for a precomputed G, each newly touched DOF makes the compiled step hand
+    the step to the packed path (which extends G): the run must still agree with the
+    reference solver, as the issue requires of (a) and (b) (1e-8 relative)."""
+    n = 500
+    solver = FastSolver(memory_limit=0)
+    log, U, F, _ = _run(solver, n)
+    extended = n - log.timers["compiled_steps"]
+    assert 0 < extended < n
+    assert len(solver.D) > 0
+    _, Ur, Fr, _ = _run(make_solver("reference"), n)
+    assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
+    assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()
+
+
+def test_only_the_fast_solver_in_partial_mode_takes_the_compiled_step():
+    for solver in (make_solver("reference"), FastSolver(mode="resolve"),
+                   make_solver("modal", n_modes=6)):
+        log, *_ = _run(solver, 20)
+        assert log.timers["compiled_steps"] == 0, solver.name
+
+
+def test_a_single_vehicle_takes_the_compiled_step():
+    lane = BeamLane(20.0, 2.0e9, 4000.0, n_el=10, approach=5.0, exit=5.0)
+    v = Vehicle("s", sprung_mass(1200.0, 2.5e5, 800.0), lane, SinusoidalRoad(0.002, 2.0),
+                start=3.0, speed=SpeedLaw.constant(12.0))
+    system = CoupledSystem(lane.M, 1e-4 * lane.K, lane.K, [v])
+    integ = make_integrator("wilson", 2e-3)
+    rec = []
+    log = run(system, integ, make_solver("fast"), 600,
+              record=lambda k, st, F: rec.append(st.u.copy()))
+    assert log.timers["compiled_steps"] == 600
+    rec2 = []
+    system2 = CoupledSystem(lane.M, 1e-4 * lane.K, lane.K, [
+        Vehicle("s", sprung_mass(1200.0, 2.5e5, 800.0), lane, SinusoidalRoad(0.002, 2.0),
+                start=3.0, speed=SpeedLaw.constant(12.0))])
+    run(system2, integ, make_solver("reference"), 600,
+        record=lambda k, st, F: rec2.append(st.u.copy()))
+    U, U2 = np.array(rec), np.array(rec2)
+    assert np.abs(U - U2).max() <= 1e-8 * np.abs(U2).max()
+
+
+def test_the_recorded_kernel_digest_is_current():
+    """If this fails, a file whose kernels vbgen.runtime.fused calls has changed: run
+    ``python -m vbgen.runtime.jitdeps --write`` (until then fused compiles uncached)."""
+    deps = jitdeps.CALLERS["vbgen.runtime.fused"]
+    assert fused.DEPENDENCIES_SHA256 == jitdeps.sources_digest(deps)
+    assert jitdeps.cache_allowed("vbgen.runtime.fused", fused.DEPENDENCIES_SHA256)
+    out = subprocess.run([sys.executable, "-m", "vbgen.runtime.jitdeps"], capture_output=True,
+                         text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_a_stale_digest_turns_the_cache_off(tmp_path, monkeypatch):
+    assert not jitdeps.cache_allowed("vbgen.runtime.fused", "0" * 64)
+    # the digest follows the bytes of every dependency (a module of our own here)
+    mod = tmp_path / "jd_probe.py"
+    mod.write_text("X = 1\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    d1 = jitdeps.sources_digest(["jd_probe"])
+    mod.write_text("X = 2\n")
+    assert jitdeps.sources_digest(["jd_probe"]) != d1
+
+
+# -- compiled kinematics (FleetKinematics) with vbgen's own lane and roughness ----------------
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _truck_system(n_trucks=3, rough=None):
+    """Tractor–trailers of the truck_3d_beam example on its 3D beam and rough road; the first
+    starts on the deck, the last on the approach."""
+    sc = {"bridge": "../ss_beam_3d/bridge.yaml",
+          "vehicles": [{"name": f"t{k}", "module": "vbgen_generated.tractor_trailer",
+                        "lane": "lane1", "start": 60.0 - 20.0 * k, "speed_kmh": 72}
+                       for k in range(n_trucks)],
+          "roughness": rough or {"psd": "iso8608", "class": "B", "length": 256,
+                                 "points": 4096, "seed": 3, "tracks": "independent"},
+          "integrator": {"method": "wilson", "dt": 4e-3}, "end": {"time": 1.0},
+          "solver": "fast", "bridge_modes": 0, "static_run": False}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        s = load_scenario(sc, base_dir=ROOT / "examples" / "truck_3d_beam")
+    br = s.bridge
+    return CoupledSystem(br.M, br.C, br.K, s.vehicles), s.integrator
+
+
+@pytest.mark.parametrize("n_trucks,rough", [(3, None), (1, None),
+                                            (2, {"psd": "smooth", "length": 256})])
+def test_compiled_kinematics_equal_the_python_path(n_trucks, rough, monkeypatch):
+    system, integ = _truck_system(n_trucks, rough)
+    f = system.fleets()[0]
+    assert f.kinematics is not None
+    got = []
+    for t in np.linspace(0.0, 1.2, 7):
+        f.evaluate(t, 0, t + 1e-3)
+        assert f.tag == [t, t + 1e-3]
+        got.append([x.copy() for x in f.whole] + [f.uv.copy(), f.av.copy()])
+    # the same fleet data through the lane's and the roughness's Python methods
+    monkeypatch.setattr(fused.FleetKinematics, "usable", staticmethod(lambda fleet: False))
+    system2, _ = _truck_system(n_trucks, rough)
+    f2 = system2.fleets()[0]
+    assert f2.kinematics is None
+    for t, g in zip(np.linspace(0.0, 1.2, 7), got):
+        f2.evaluate(t, 0)
+        f2.evaluate(t + 1e-3, 1)
+        for a, b in zip(g, [x for x in f2.whole] + [f2.uv, f2.av]):
+            np.testing.assert_array_equal(a, b)
+    # and a whole run: compiled kinematics and compiled step against the reference solver
+    rec, rec2 = [], []
+    run(system, integ, make_solver("fast"), 200,
+        record=lambda k, st, F: rec.append(np.concatenate([st.u] + F)))
+    run(system2, integ, make_solver("reference"), 200,
+        record=lambda k, st, F: rec2.append(np.concatenate([st.u] + F)))
+    A, B = np.array(rec), np.array(rec2)
+    nb = system.nb
+    assert np.abs(A[:, :nb] - B[:, :nb]).max() <= 1e-8 * np.abs(B[:, :nb]).max()
+    assert np.abs(A[:, nb:] - B[:, nb:]).max() <= 1e-8 * np.abs(B[:, nb:]).max()
+
+
+def test_compiled_kinematics_leave_errors_to_the_python_path():
+    """A contact beyond the roughness profile: the compiled call refuses, and the error is the
+    Python path's, naming the fix."""
+    system, _ = _truck_system(1)
+    f = system.fleets()[0]
+    with pytest.raises(SimulationError, match="outside the profile"):
+        f.evaluate(60.0, 0)      # 20 m/s × 60 s: far beyond the 256 m profile
+    f.evaluate(0.5, 0)           # and the fleet still works afterwards
+    assert f.tag[0] == 0.5
