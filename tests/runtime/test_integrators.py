@@ -370,3 +370,23 @@ def test_modal_moving_force_peak(method):
                         int(t_end / dt), method)
         mid = h.u @ np.sin(j * math.pi / 2)
         assert abs(np.max(np.abs(mid)) / abs(ref) - 1) < tol
+
+
+@pytest.mark.parametrize("method,params", [("wilson", {}), ("newmark", {}),
+                                           ("hht", {"alpha": -0.1})])
+def test_compiled_history_and_update_equal_the_array_expressions(method, params):
+    """1-D contiguous states take the compiled kernels; any other layout takes the numpy
+    expressions they replace. Same operations in the same order: bitwise equal."""
+    integ = I.make_integrator(method, 0.01, **params)
+    rng = np.random.default_rng(7)
+    u, v, a, x = (rng.normal(size=40) for _ in range(4))
+    strided = [np.stack([w, -w], axis=1)[:, 0] for w in (u, v, a, x)]   # not contiguous
+    assert not strided[0].flags.c_contiguous
+    fast = integ.history(I.State(0.0, u, v, a)), integ.update(I.State(0.0, u, v, a), x)
+    slow = (integ.history(I.State(0.0, *strided[:3])),
+            integ.update(I.State(0.0, *strided[:3]), strided[3]))
+    for p, q in zip(fast[0], slow[0]):
+        assert np.array_equal(p, q)
+    for k in "uva":
+        assert np.array_equal(getattr(fast[1], k), getattr(slow[1], k))
+    assert fast[1].u is not x            # the new state never aliases the solution vector

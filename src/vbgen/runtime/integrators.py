@@ -36,6 +36,7 @@ import scipy.linalg
 import scipy.linalg.lapack
 import scipy.sparse
 import scipy.sparse.linalg
+from numba import njit
 
 from ..errors import SimulationError
 
@@ -149,6 +150,10 @@ class WilsonTheta(_Integrator):
     def history(self, s: State):
         """(hM, hC, hK) of the step from state s (hK is zero)."""
         T = self._T
+        if _flat(s.u, s.v, s.a):
+            hM, hC = np.empty(s.u.shape[0]), np.empty(s.u.shape[0])
+            _wilson_history(s.u, s.v, s.a, 6.0 / T**2, 6.0 / T, 3.0 / T, 0.5 * T, hM, hC)
+            return hM, hC, np.zeros_like(s.u)
         hM = (6.0 / T**2) * s.u + (6.0 / T) * s.v + 2.0 * s.a
         hC = (3.0 / T) * s.u + 2.0 * s.v + (0.5 * T) * s.a
         return hM, hC, np.zeros_like(s.u)
@@ -156,6 +161,12 @@ class WilsonTheta(_Integrator):
     def update(self, s: State, x) -> State:
         """State at t_{n+1} from x = u(t_n + θΔt)."""
         T, dt, th = self._T, self.dt, self.theta
+        if _flat(s.u, s.v, s.a, x):
+            n = s.u.shape[0]
+            u1, v1, a1 = np.empty(n), np.empty(n), np.empty(n)
+            _wilson_update(x, s.u, s.v, s.a, 6.0 / T**2, 6.0 / T, th, 0.5 * dt, dt,
+                           dt * dt / 6.0, u1, v1, a1)
+            return State(s.t + dt, u1, v1, a1)
         a_tau = (6.0 / T**2) * (x - s.u) - (6.0 / T) * s.v - 2.0 * s.a
         a1 = s.a + (a_tau - s.a) / th
         v1 = s.v + 0.5 * dt * (s.a + a1)
@@ -224,6 +235,11 @@ class HHTAlpha(_Integrator):
         """(hM, hC, hK) of the step from state s."""
         a0, a1, a2, a3, a4, a5 = self._a
         al = self.alpha
+        if _flat(s.u, s.v, s.a):
+            n = s.u.shape[0]
+            hM, hC, hK = np.empty(n), np.empty(n), np.empty(n)
+            _hht_history(s.u, s.v, s.a, a0, a1, a2, a3, a4, a5, al, hM, hC, hK)
+            return hM, hC, hK
         hM = a0 * s.u + a2 * s.v + a3 * s.a
         hC = (1.0 + al) * (a1 * s.u + a4 * s.v + a5 * s.a) + al * s.v
         hK = al * s.u if al != 0.0 else np.zeros_like(s.u)
@@ -232,6 +248,11 @@ class HHTAlpha(_Integrator):
     def update(self, s: State, x) -> State:
         """State at t_{n+1} from x = u_{n+1}."""
         a0, a1, a2, a3, a4, a5 = self._a
+        if _flat(s.u, s.v, s.a, x):
+            n = s.u.shape[0]
+            u1, v1, a_1 = np.empty(n), np.empty(n), np.empty(n)
+            _hht_update(x, s.u, s.v, s.a, a0, a1, a2, a3, a4, a5, u1, v1, a_1)
+            return State(s.t + self.dt, u1, v1, a_1)
         du = x - s.u
         a_new = a0 * du - a2 * s.v - a3 * s.a
         v_new = a1 * du - a4 * s.v - a5 * s.a
@@ -305,6 +326,57 @@ def parameter_problems(method: str, params: dict) -> list[tuple[str, str, str]]:
         out.append(("gamma", f"gamma = {params['gamma']} < 1/2 makes the solution grow",
                     "use gamma = 0.5"))
     return out
+
+
+# --------------------------------------------------------------- compiled history and update
+# One pass over the arrays instead of a dozen numpy temporaries per step (which cost more than
+# the arithmetic for small models). The operations and their order are those of the numpy
+# expressions they replace (kept for other array shapes), so the results are the same.
+
+def _flat(*arrays) -> bool:
+    """True when every array is a 1-D C-contiguous float64 array of one length."""
+    n = arrays[0].shape[0] if isinstance(arrays[0], np.ndarray) else -1
+    return all(isinstance(x, np.ndarray) and x.ndim == 1 and x.dtype == np.float64
+               and x.flags.c_contiguous and x.shape[0] == n for x in arrays)
+
+
+@njit(cache=True)
+def _wilson_history(u, v, a, c0, c1, c2, c3, hM, hC):  # pragma: no cover - compiled
+    """hM = c0·u + c1·v + 2a, hC = c2·u + 2v + c3·a (WilsonTheta.history)."""
+    for i in range(u.shape[0]):
+        hM[i] = c0 * u[i] + c1 * v[i] + 2.0 * a[i]
+        hC[i] = c2 * u[i] + 2.0 * v[i] + c3 * a[i]
+
+
+@njit(cache=True)
+def _wilson_update(x, u, v, a, c0, c1, th, hdt, dt, k6, u1, v1, a1):  # pragma: no cover
+    """WilsonTheta.update: a_τ, then a, v, u at t_{n+1}."""
+    for i in range(u.shape[0]):
+        a_tau = c0 * (x[i] - u[i]) - c1 * v[i] - 2.0 * a[i]
+        an = a[i] + (a_tau - a[i]) / th
+        a1[i] = an
+        v1[i] = v[i] + hdt * (a[i] + an)
+        u1[i] = u[i] + dt * v[i] + k6 * (an + 2.0 * a[i])
+
+
+@njit(cache=True)
+def _hht_history(u, v, a, a0, a1, a2, a3, a4, a5, al, hM, hC, hK):  # pragma: no cover
+    """HHTAlpha.history (hK = α·u, zero for α = 0)."""
+    c = 1.0 + al
+    for i in range(u.shape[0]):
+        hM[i] = a0 * u[i] + a2 * v[i] + a3 * a[i]
+        hC[i] = c * (a1 * u[i] + a4 * v[i] + a5 * a[i]) + al * v[i]
+        hK[i] = al * u[i] if al != 0.0 else 0.0
+
+
+@njit(cache=True)
+def _hht_update(x, u, v, a, a0, a1, a2, a3, a4, a5, u1, v1, an):  # pragma: no cover
+    """HHTAlpha.update: u_{n+1} = x, then a and v from the Newmark relations."""
+    for i in range(u.shape[0]):
+        du = x[i] - u[i]
+        an[i] = a0 * du - a2 * v[i] - a3 * a[i]
+        v1[i] = a1 * du - a4 * v[i] - a5 * a[i]
+        u1[i] = x[i]
 
 
 def make_integrator(method: str = "wilson", dt: float = 0.01, **params) -> _Integrator:
