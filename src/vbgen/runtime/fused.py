@@ -36,7 +36,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "3824a0236d0c2e955181de7ca55021146c72aab3275a996b19f1b8dcbae85781"
+DEPENDENCIES_SHA256 = "7ba753b789853244eb738084e63f4b9727b02c0b5a9c9050b060b6767348574b"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -726,6 +726,8 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
             rhs[dofs[at + r]] -= br[r]
         at += m
         col += rank
+    if col == K:                          # every factor of full rank: no padding to drop
+        return U[:mU].copy(), loc, Lf, Qf, keff
     return U[:mU].copy(), loc, Lf[:, :col].copy(), Qf[:col].copy(), keff
 
 
