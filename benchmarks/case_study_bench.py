@@ -136,10 +136,16 @@ def main(argv=None) -> int:
     print(f"|   per step | {1e3 * t_coupled / n_steps:.2f} ms |")
     parts = {k: tim[k] for k in ("blocks", "rhs", "solve", "update")}
     other = res.timings["run"] - t_setup - sum(parts.values())
-    print(f"|   split: vehicle blocks {parts['blocks']:.2f} s, right-hand side {parts['rhs']:.2f} s, "
-          f"solve {parts['solve']:.2f} s (triangular solves {tim['solver']['solve']:.2f}, partial "
-          f"solves {tim['solver'].get('partial', 0.0):.2f}, Woodbury and vehicles "
-          f"{tim['solver']['dense']:.2f}, assembly {tim['solver']['assemble']:.2f}), update "
+    if tim.get("compiled_steps"):
+        inside = (f"one compiled call per step for {tim['compiled_steps']} of the steps: the "
+                  "vehicles' effective blocks, the condensation, the solve pair and the exact "
+                  "correction")
+    else:
+        inside = (f"triangular solves {tim['solver']['solve']:.2f}, partial solves "
+                  f"{tim['solver'].get('partial', 0.0):.2f}, Woodbury and vehicles "
+                  f"{tim['solver']['dense']:.2f}, assembly {tim['solver']['assemble']:.2f}")
+    print(f"|   split: vehicle kinematics and stamps {parts['blocks']:.2f} s, right-hand side "
+          f"{parts['rhs']:.2f} s, solve {parts['solve']:.2f} s ({inside}), update "
           f"{parts['update']:.2f} s, recording and contact forces {other:.2f} s | |")
     print("|   static companion | inside the loop (recorded at every step) |")
     print(f"|   scenario setup (load_scenario with the loaded bridge; outputs, K⁻¹ of the output "

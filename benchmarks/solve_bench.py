@@ -121,7 +121,7 @@ def measure(sc_dict, base, n_ref, n_fast):
     out["t_solve_own"] = float(np.median(ts))
     out["ceiling_own"] = (t_factor + out["t_solve_own"]) / out["t_solve_own"]
 
-    def step_time(solver_name, n):
+    def step_time(solver_name, n, compiled_step=True):
         """Wall time per step of the whole time loop (`run`), set-up excluded: the difference
         of a run of n steps and one of n // 3 steps, over the extra steps."""
         walls = []
@@ -131,23 +131,34 @@ def measure(sc_dict, base, n_ref, n_fast):
                 v.kernel_time = 0.0
             solver = make_solver(solver_name)
             t0 = time.perf_counter()
-            log = run(system, integ, solver, steps)
+            log = run(system, integ, solver, steps, compiled_step=compiled_step)
             walls.append((time.perf_counter() - t0, log.steps_done))
         (w1, s1), (w2, s2) = walls
         per = (w2 - w1) / max(s2 - s1, 1)
         t = log.timers
         out[f"{solver_name}_loop"] = {k: t[k] / max(log.steps_done, 1)
                                       for k in ("blocks", "rhs", "solve", "update")}
+        out[f"{solver_name}_compiled_steps"] = t["compiled_steps"]
         return per, t["kernel"] / max(log.steps_done, 1), solver
-    run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ, make_solver("fast"), 3)  # warm-up (numba)
+    for staged in (False, True):       # warm-up (numba) of both paths, vehicles on the deck
+        run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ, make_solver("fast"), 3,
+            compiled_step=not staged)
     out["t_ref"], _, _ = step_time("reference", n_ref)
     out["t_fast"], kern, fast = step_time("fast", n_fast)
-    ft = fast.timers
-    nst = max(ft.steps, 1)
     loop = out["fast_loop"]
+    out["compiled"] = out["fast_compiled_steps"]
+    # the same run stage by stage (compiled_step=False): the solver's own timers split it
+    out["t_staged"], _, staged = step_time("fast", n_fast, compiled_step=False)
+    ft = staged.timers
+    nst = max(ft.steps, 1)
+    sl = out["fast_loop"]
     out["split"] = (", ".join(f"{k} {1e3 * loop[k]:.3f}" for k in ("blocks", "rhs", "update"))
-                    + "; solver: " + ", ".join(f"{k} {1e3 * getattr(ft, k) / nst:.3f}"
-                                               for k in ("assemble", "solve", "partial", "dense")))
+                    + f", coupled solve (one compiled call) {1e3 * loop['solve']:.3f}"
+                    + f"; stage by stage {1e3 * out['t_staged']:.3f} ms per step: "
+                    + ", ".join(f"{k} {1e3 * sl[k]:.3f}" for k in ("blocks", "rhs", "update"))
+                    + ", solver: " + ", ".join(
+                        f"{k} {1e3 * getattr(ft, k) / nst:.3f}"
+                        for k in ("assemble", "solve", "partial", "dense")))
     out["kernel_share"] = kern / out["t_fast"]
     out["speedup"] = out["t_ref"] / out["t_fast"]
     # bridge-alone Wilson-θ step with the same factorisation (history, M·hM + C·hC, solve, update)
@@ -208,7 +219,7 @@ def main(argv=None) -> int:
               f"{1e3 * r['t_ref']:.2f} | {1e3 * r['t_fast']:.3f} | {r['speedup']:.1f} | "
               f"{100 * r['speedup'] / r['ceiling']:.0f} % | {100 * r['speedup'] / r['ceiling_own']:.0f} % | "
               f"{1e3 * r['t_alone']:.3f} | {r['coupled_over_alone']:.2f} | {100 * r['kernel_share']:.1f} % |")
-        print(f"    (b) split per step (ms): {r['split']}")
+        print(f"    (b) split per step (ms; {r['compiled']} compiled steps): {r['split']}")
     if tmp is not None:
         tmp.cleanup()
     return 0
