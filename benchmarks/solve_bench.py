@@ -122,17 +122,18 @@ def measure(sc_dict, base, n_ref, n_fast):
     out["ceiling_own"] = (t_factor + out["t_solve_own"]) / out["t_solve_own"]
 
     def step_time(solver_name, n, compiled_step=True):
-        """Wall time per step of the whole time loop (`run`), set-up excluded: the difference
-        of a run of n steps and one of n // 3 steps, over the extra steps."""
+        """Wall time per step of the whole time loop (`run`'s ``loop`` timer: everything a
+        step does, the solver's set-up excluded, whose run-to-run spread would swamp the
+        per-step figure of a short run): the difference of a run of n steps and one of n // 3
+        steps, over the extra steps."""
         walls = []
         for steps in (max(n // 3, 1), n):
             system = CoupledSystem(br.M, br.C, br.K, sc.vehicles)
             for v in sc.vehicles:
                 v.kernel_time = 0.0
             solver = make_solver(solver_name)
-            t0 = time.perf_counter()
             log = run(system, integ, solver, steps, compiled_step=compiled_step)
-            walls.append((time.perf_counter() - t0, log.steps_done))
+            walls.append((log.timers["loop"], log.steps_done))
         (w1, s1), (w2, s2) = walls
         per = (w2 - w1) / max(s2 - s1, 1)
         t = log.timers
@@ -143,8 +144,36 @@ def measure(sc_dict, base, n_ref, n_fast):
     for staged in (False, True):       # warm-up (numba) of both paths, vehicles on the deck
         run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ, make_solver("fast"), 3,
             compiled_step=not staged)
+    # bridge-alone Wilson-θ step with the same factorisation (history, M·hM + C·hC, solve,
+    # update), timed like the coupled step: the difference of two run lengths
+    Mb, Cb = br.M.tocsr(), br.C.tocsr()
+    P = rhs * 1e3
+
+    def alone_time(factor, n):
+        walls = []
+        for steps in (max(n // 3, 1), n):
+            st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
+            t0 = time.perf_counter()
+            for _ in range(steps):
+                hM, hC, _ = integ.history(st)
+                x = factor.solve(P + Mb @ hM + Cb @ hC)
+                st = integ.update(st, x)
+            walls.append(time.perf_counter() - t0)
+        return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)
+
     out["t_ref"], _, _ = step_time("reference", n_ref)
-    out["t_fast"], kern, fast = step_time("fast", n_fast)
+    # (b) and the bridge alone alternately, three times each: the medians are reported, and
+    # every pair's ratio (the machine is shared, so single figures move by ±10 %)
+    fast_t, alone_t, kerns = [], [], []
+    for _ in range(3):
+        t, kern, fast = step_time("fast", n_fast)
+        fast_t.append(t)
+        kerns.append(kern)
+        alone_t.append(alone_time(fast.factor, n_fast))
+    out["t_fast"] = float(np.median(fast_t))
+    out["t_alone"] = float(np.median(alone_t))
+    out["pair_ratios"] = [f / a for f, a in zip(fast_t, alone_t)]
+    kern = float(np.median(kerns))
     loop = out["fast_loop"]
     out["compiled"] = out["fast_compiled_steps"]
     # the same run stage by stage (compiled_step=False): the solver's own timers split it
@@ -161,16 +190,6 @@ def measure(sc_dict, base, n_ref, n_fast):
                         for k in ("assemble", "solve", "partial", "dense")))
     out["kernel_share"] = kern / out["t_fast"]
     out["speedup"] = out["t_ref"] / out["t_fast"]
-    # bridge-alone Wilson-θ step with the same factorisation (history, M·hM + C·hC, solve, update)
-    st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
-    Mb, Cb = br.M.tocsr(), br.C.tocsr()
-    P = rhs * 1e3
-    t0 = time.perf_counter()
-    for _ in range(n_fast):
-        hM, hC, _ = integ.history(st)
-        x = fast.factor.solve(P + Mb @ hM + Cb @ hC)
-        st = integ.update(st, x)
-    out["t_alone"] = (time.perf_counter() - t0) / n_fast
     out["coupled_over_alone"] = out["t_fast"] / out["t_alone"]
     return out
 
@@ -198,7 +217,7 @@ def main(argv=None) -> int:
         cases.append(("grillage ≈10 000 DOFs + 5 tractor-trailers", Path(tmp.name),
                       scenario_for("bridge.yaml", trucks, 5e-3, 0,
                                    {"psd": "iso8608", "class": "A", "length": 1024, "points": 16384, "seed": 1}),
-                      12, 150))
+                      12, 300))
     rows = []
     for name, base, sc, n_ref, n_fast in cases:
         sc["end"] = {"time": sc["integrator"]["dt"] * max(n_ref, n_fast) * 1.2}
@@ -220,6 +239,8 @@ def main(argv=None) -> int:
               f"{100 * r['speedup'] / r['ceiling']:.0f} % | {100 * r['speedup'] / r['ceiling_own']:.0f} % | "
               f"{1e3 * r['t_alone']:.3f} | {r['coupled_over_alone']:.2f} | {100 * r['kernel_share']:.1f} % |")
         print(f"    (b) split per step (ms; {r['compiled']} compiled steps): {r['split']}")
+        print("    coupled / alone of the three (b)/bridge-alone pairs: "
+              + ", ".join(f"{x:.2f}" for x in r["pair_ratios"]))
     if tmp is not None:
         tmp.cleanup()
     return 0

@@ -1315,7 +1315,8 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     stay. A tyre whose total force turns tensile is reported once per episode through
     ``warn(message)`` and in ``RunLog.lift_off``.
 
-    Timers (s): ``blocks`` the vehicles' blocks and their part of the right-hand side (contact
+    Timers (s): ``loop`` the whole time loop (after the set-up and the first record),
+    ``blocks`` the vehicles' blocks and their part of the right-hand side (contact
     kinematics, stamps, local and effective blocks, load and coupling terms), ``rhs`` the
     integrator history and the bridge's M·hM + C·hC (+ K·hK), ``solve`` the linear solver,
     ``update`` the integrator update, ``record`` the contact forces at t_{n+1} and ``record``.
@@ -1361,6 +1362,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         record(0, state, forces_at(state, plan.t_eval))
     t_blocks = t_rhs = t_solve = t_update = t_record = 0.0
     n_compiled = 0
+    t_loop = time.perf_counter()
     nb, size = system.nb, system.size
     Mb, Kb = system.Mb, system.Kb
     skip_k = not integ.needs_hK
@@ -1384,14 +1386,18 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
-        out = np.zeros(size)
         rb = Mb @ hM[:nb]
         rb += damp(hC[:nb])
         if not skip_k:
             rb += Kb @ hK[:nb]
+        if fused is not None:      # its buffers, reused (nothing keeps them past the step)
+            out, P = fused.out, fused.P
+            out[nb:] = 0.0
+            P[:] = 0.0
+        else:
+            out, P = np.zeros(size), np.zeros(size)
         out[:nb] = rb
         c1 = time.perf_counter()
-        P = np.zeros(size)
         if fused is not None:
             x, ok, whole = _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver,
                                        nb)
@@ -1450,7 +1456,9 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             t_record += time.perf_counter() - c5
         if progress:
             progress(step + 1, n_steps)
-    log.timers = {"blocks": t_blocks, "rhs": t_rhs, "solve": t_solve, "update": t_update,
+    t_loop = time.perf_counter() - t_loop
+    log.timers = {"loop": t_loop, "blocks": t_blocks, "rhs": t_rhs, "solve": t_solve,
+                  "update": t_update,
                   "record": t_record, "kernel": sum(v.kernel_time for v in system.vehicles),
                   "solver": solver.timers.as_dict(), "compiled_steps": n_compiled}
     return log

@@ -1,4 +1,5 @@
-"""The coupled-only part of a time step as one compiled call (fleet blocks → solved x).
+"""The coupled-only part of a time step as one compiled call (fleet blocks → solved x), and a
+fleet's contact kinematics as one compiled call per time (:class:`FleetKinematics`).
 
 ``coupling.run`` with one fleet holding every vehicle and the fast solver in its default
 "partial" mode would otherwise make about ten compiled calls per step with Python between them
@@ -9,10 +10,10 @@ more than the arithmetic. :class:`CoupledStep` makes them one call of :func:`_co
 which runs the *same* kernels in the same order on the same data (so it gives the numbers of
 the packed path, ``FastSolver.solve_packed``, which the tests compare it with).
 
-What stays in Python, and why: the generated ``stamp`` kernels (a cached kernel here must not
-call a generated module's kernel: STYLE.md's cache trap), the integrator's history and update
-and the bridge products M·hM + C·hC (the work a bridge-alone step does too, left identical to
-it), and the rare cases: a DOF outside the precomputed G (it is extended, then the step takes
+What is called from Python instead, and why: the generated ``stamp_many`` kernels (a cached
+kernel here must not call a generated module's kernel: STYLE.md's cache trap), the integrator's
+history and update and the bridge products M·hM + C·hC (the work a bridge-alone step does too,
+left identical to it), and the rare cases: a DOF outside the precomputed G (it is extended, then the step takes
 the packed path), and a non-finite load or block (the run stops).
 
 The kernels called here live in other files, so this module records their sources' digest
@@ -36,7 +37,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "7ba753b789853244eb738084e63f4b9727b02c0b5a9c9050b060b6767348574b"
+DEPENDENCIES_SHA256 = "d5f1613f7950f39da00334a845e739e4cd6cb142b4374555a23a71a0df7581ff"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -97,7 +98,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     Bs = vals[tD: tD + tB]
     Cs = vals[tD + tB: tD + 2 * tB]
     Ls = vals[tD + 2 * tB:]
-    rhs = P[:nb].copy()
+    rhs = P[:nb]                 # a view: P is not read again after the checks above
     rv = P[nb:]
     xb = x[:nb]
     if nact == 0:
@@ -224,6 +225,8 @@ class CoupledStep:
         n = lu.n
         self.fleet, self.solver, self.n = f, s, n
         self.x = np.zeros(size)
+        self.out = np.zeros(size)       # the step's M·hM + C·hC (+ K·hK) and load, reused
+        self.P = np.zeros(size)
         self._c = np.empty(n)
         self._key = np.empty(n, np.int64)
         self._nkey = np.full(1, -1, np.int64)
