@@ -1,4 +1,4 @@
-"""The time loop's fleet path (coupling._Fleet, simulate's compiled recording) against the
+"""The time loop's fleet path (vbgen.runtime.fleet.Fleet, simulate's compiled recording) against the
 per-vehicle path.
 
 Reference: the public per-vehicle methods of the coupling — ``CoupledSystem.blocks`` (each

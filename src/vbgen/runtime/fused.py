@@ -26,7 +26,7 @@ import numpy as np
 from numba import njit
 
 from vbgen.runtime import jitdeps
-from vbgen.runtime.coupling import _finite, _fleet_fill, _fleet_positions, _fleet_step
+from vbgen.runtime.fleet import _finite, _fleet_fill, _fleet_positions, _fleet_step
 from vbgen.runtime.lanes import _shape_kernel
 from vbgen.runtime.roughness import _hermite5_eval
 from vbgen.runtime.solvers import _lowrank_system, _vehicle_back, _woodbury_lowrank
@@ -37,7 +37,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "d5f1613f7950f39da00334a845e739e4cd6cb142b4374555a23a71a0df7581ff"
+DEPENDENCIES_SHA256 = "0aafa62c286ae568037eafc5662a5f0e869bf059fc1c97333bc87c04c71e00c0"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -151,7 +151,7 @@ def _fleet_kinematics(t, k, start, direction, tb, acc, ub, db, lo, ao, sgncx, co
                       track, sgn, approach, blen, lo_e, hi_e, width, gy, first, st, ln, shift,
                       A, D, cols, smooth, table, h, length, dofs, dofs_e, N, dN, d2N, r, dr,
                       d2r):  # pragma: no cover - compiled
-    """The fleet's contact kinematics at t into slot k, as ``_Fleet._batched`` does them:
+    """The fleet's contact kinematics at t into slot k, as ``Fleet._batched`` does them:
     positions and speeds, the lane's shape values, the roughness, the signed copy into the
     slot. Returns 0, or 1 for a contact the lane refuses (off the deck, non-finite s), 2 for a
     position outside the roughness profile: the caller then takes the Python path, which

@@ -29,7 +29,7 @@ __all__ = ["sources_digest", "cache_allowed", "CALLERS"]
 
 #: Modules whose kernels call other files' kernels, each with the modules it calls into.
 CALLERS = {
-    "vbgen.runtime.fused": ("vbgen.runtime.coupling", "vbgen.runtime.lanes",
+    "vbgen.runtime.fused": ("vbgen.runtime.fleet", "vbgen.runtime.lanes",
                             "vbgen.runtime.roughness", "vbgen.runtime.solvers",
                             "vbgen.runtime.sparse_lu"),
 }
