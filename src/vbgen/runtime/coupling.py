@@ -39,6 +39,7 @@ from numba import njit
 
 from ..errors import SimulationError
 from .fleet import Fleet, _all_finite, _contact_forces, _finite
+from .fused import EXTEND, NON_FINITE, CoupledStep
 from .integrators import State
 from .solvers import CouplingBlock
 
@@ -698,7 +699,6 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     # compiled call (vbgen.runtime.fused) after the stamps
     fused = None
     if compiled_step and packed and plan.load_times == (plan.t_eval,):
-        from vbgen.runtime.fused import CoupledStep
         if CoupledStep.usable(solver, fleets, nveh):
             fused = CoupledStep(fleets[0], solver, size, loc)
     next_plan = plan
@@ -790,7 +790,6 @@ def _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver, nb):
     to it, and that step is solved by the packed path (``P`` then holds the right-hand side).
     Returns (x, ok, whole): ok is False when the load or a block is not finite (nothing
     solved); whole is True when the compiled call solved the step."""
-    from vbgen.runtime.fused import EXTEND, NON_FINITE
     f = fused.fleet
     c0 = time.perf_counter()
     f.stamp(plan.t_eval)

@@ -29,7 +29,7 @@ from vbgen.runtime import jitdeps
 from vbgen.runtime.fleet import _finite, _fleet_fill, _fleet_positions, _fleet_step
 from vbgen.runtime.lanes import _shape_kernel
 from vbgen.runtime.roughness import _hermite5_eval
-from vbgen.runtime.solvers import _lowrank_system, _vehicle_back, _woodbury_lowrank
+from vbgen.runtime.solvers import FastSolver, _lowrank_system, _vehicle_back, _woodbury_lowrank
 from vbgen.runtime.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
 
@@ -245,7 +245,6 @@ class CoupledStep:
     @staticmethod
     def usable(solver, fleets, nveh: int) -> bool:
         """True for the fast solver in "partial" mode with one fleet of every vehicle."""
-        from vbgen.runtime.solvers import FastSolver
         return (isinstance(solver, FastSolver) and solver.mode == "partial"
                 and len(fleets) == 1 and fleets[0].index == list(range(nveh)))
 
