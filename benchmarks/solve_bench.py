@@ -40,7 +40,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "src"))
 
 from vbgen.runtime.coupling import CoupledSystem, run            # noqa: E402
-from vbgen.runtime.integrators import State                      # noqa: E402
+from vbgen.runtime.integrators import HistoryProducts, State     # noqa: E402
 from vbgen.runtime.scenario import load_scenario                 # noqa: E402
 from vbgen.runtime.solvers import make_solver                    # noqa: E402
 from vbgen.runtime.sparse_lu import SparseLU                     # noqa: E402
@@ -146,7 +146,7 @@ def measure(sc_dict, base, n_ref, n_fast):
             compiled_step=not staged)
     # bridge-alone Wilson-θ step with the same factorisation (history, M·hM + C·hC, solve,
     # update), timed like the coupled step: the difference of two run lengths
-    Mb, Cb = br.M.tocsr(), br.C.tocsr()
+    products = HistoryProducts(br.M, br.C)      # as the coupled loop forms M·hM + C·hC
     P = rhs * 1e3
 
     def alone_time(factor, n):
@@ -156,7 +156,7 @@ def measure(sc_dict, base, n_ref, n_fast):
             t0 = time.perf_counter()
             for _ in range(steps):
                 hM, hC, _ = integ.history(st)
-                x = factor.solve(P + Mb @ hM + Cb @ hC)
+                x = factor.solve(P + products(hM, hC))
                 st = integ.update(st, x)
             walls.append(time.perf_counter() - t0)
         return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)

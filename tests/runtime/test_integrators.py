@@ -390,3 +390,22 @@ def test_compiled_history_and_update_equal_the_array_expressions(method, params)
     for k in "uva":
         assert np.array_equal(getattr(fast[1], k), getattr(slow[1], k))
     assert fast[1].u is not x            # the new state never aliases the solution vector
+
+
+def test_history_products_equal_scipys_csr_products():
+    """HistoryProducts against scipy's CSR products summed in the same order (bitwise), with
+    vectors longer than the matrices (the coupled state) and with C or K left out."""
+    rng = np.random.default_rng(3)
+    n = 30
+    M, C, K = (scipy.sparse.random(n, n, density=0.2, random_state=s, format="csr")
+               + scipy.sparse.eye(n, format="csr") for s in (1, 2, 3))
+    hM, hC, hK = (rng.normal(size=n + 7) for _ in range(3))
+    got = I.HistoryProducts(M, C, K)(hM, hC, hK)
+    ref = M @ hM[:n]
+    ref += C @ hC[:n]
+    ref += K @ hK[:n]
+    assert np.array_equal(got, ref)
+    assert np.array_equal(I.HistoryProducts(M, C)(hM, hC), M @ hM[:n] + C @ hC[:n])
+    assert np.array_equal(I.HistoryProducts(M)(hM), M @ hM[:n])
+    assert np.array_equal(I.HistoryProducts(M, C, K)(hM, hC), M @ hM[:n] + C @ hC[:n])
+    assert I.HistoryProducts.usable(M, None, K) and not I.HistoryProducts.usable(M.toarray())

@@ -40,8 +40,8 @@ from numba import njit
 from ..errors import SimulationError
 from .fleet import Fleet, _all_finite, _contact_forces, _finite
 from .fused import EXTEND, NON_FINITE, CoupledStep
-from .integrators import State
-from .solvers import CouplingBlock
+from .integrators import HistoryProducts, State
+from .solvers import CouplingBlock, LinearSolver
 
 __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog",
            "MatrixVehicle", "numpy_stamp"]
@@ -656,6 +656,13 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         solver.prepare(lane_dofs)
     damp = solver.bridge_damping
     state, _ = system.initial_state(t0, damp)
+    # the history products M·hM + C·hC (+ K·hK) in one compiled pass, unless the solver uses
+    # a damping of its own (the modal solver's)
+    products = None
+    if (type(solver).bridge_damping is LinearSolver.bridge_damping
+            and HistoryProducts.usable(system.Mb, solver._Cb_csr, system.Kb)):
+        products = HistoryProducts(system.Mb, solver._Cb_csr,
+                                   None if not integ.needs_hK else system.Kb)
     system._fleets = None   # fresh fleets: no kinematics or lift-off flags from an earlier run
     fleets = system.fleets()
     nveh = len(system.vehicles)
@@ -706,10 +713,13 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
-        rb = Mb @ hM[:nb]
-        rb += damp(hC[:nb])
-        if not skip_k:
-            rb += Kb @ hK[:nb]
+        if products is not None:
+            rb = products(hM, hC, None if skip_k else hK)
+        else:
+            rb = Mb @ hM[:nb]
+            rb += damp(hC[:nb])
+            if not skip_k:
+                rb += Kb @ hK[:nb]
         if fused is not None:      # its buffers, reused (nothing keeps them past the step)
             out, P = fused.out, fused.P
             out[nb:] = 0.0

@@ -44,6 +44,7 @@ __all__ = [
     "State", "StepPlan", "WilsonTheta", "Newmark", "HHTAlpha", "METHODS",
     "make_integrator", "parameter_problems", "initial_acceleration", "integrate", "History",
     "spectral_properties", "stability_limit", "recommend_dt", "check_dt", "DtCheck",
+    "HistoryProducts",
 ]
 
 #: Wilson-θ is unconditionally stable for θ ≥ (1 + √3)/2 ≈ 1.366 (Bathe & Wilson 1973).
@@ -379,6 +380,72 @@ def _hht_update(x, u, v, a, a0, a1, a2, a3, a4, a5, u1, v1, an):  # pragma: no c
         u1[i] = x[i]
 
 
+class HistoryProducts:
+    """M·hM + C·hC (+ K·hK) for sparse M, C, K in one compiled pass over their CSR rows.
+
+    The step's right-hand side needs these products every step; through scipy's ``@`` each
+    costs several microseconds of call overhead, more than the arithmetic on a small bridge.
+    Row by row the sums run as scipy's CSR product sums them (M·hM, then + C·hC, then
+    + K·hK), so the result equals ``M @ hM + C @ hC`` of CSR matrices. The vectors may be
+    longer than the matrices (the coupled state: bridge DOFs first); only their first
+    ``n`` entries are read. ``C`` or ``K`` may be None.
+    """
+
+    def __init__(self, M, C=None, K=None):
+        self.n = M.shape[0]
+        self._mats = []
+        # unsigned 32-bit indices: half the index traffic of int64 (the products are
+        # memory-bound on a large bridge), and numba adds no negative-index wraparound test to
+        # x[i] for an unsigned i — with signed indices the loop ran at half scipy's speed
+        for A in (M, C, K):
+            if A is None:
+                self._mats.append((np.zeros(1, np.uint32), np.zeros(0, np.uint32), np.zeros(0)))
+                continue
+            A = scipy.sparse.csr_matrix(A, dtype=float)
+            if A.nnz >= 2**32 or A.shape[1] >= 2**32:
+                raise ValueError("HistoryProducts: more than 2**32 non-zeros or columns")
+            self._mats.append((A.indptr.astype(np.uint32), A.indices.astype(np.uint32),
+                               np.ascontiguousarray(A.data, dtype=float)))
+        self._use = (C is not None, K is not None)
+
+    @staticmethod
+    def usable(*mats) -> bool:
+        """True when every matrix given is scipy.sparse (dense ones keep numpy's product)."""
+        return all(A is None or scipy.sparse.issparse(A) for A in mats)
+
+    def __call__(self, hM, hC=None, hK=None) -> np.ndarray:
+        """The sum of the products (length n); a product whose vector is None is left out."""
+        (Mp, Mi, Mx), (Cp, Ci, Cx), (Kp, Ki, Kx) = self._mats
+        useC = self._use[0] and hC is not None
+        useK = self._use[1] and hK is not None
+        z = hM
+        out = np.empty(self.n)
+        _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC if useC else z, Kp, Ki, Kx,
+                          hK if useK else z, useC, useK, out)
+        return out
+
+
+@njit(cache=True)
+def _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC, Kp, Ki, Kx, hK, useC, useK, out
+                      ):  # pragma: no cover - compiled
+    """out = M·hM (+ C·hC) (+ K·hK), each row summed as scipy's csr_matvec sums it."""
+    for i in range(out.shape[0]):
+        s = 0.0
+        for k in range(Mp[i], Mp[i + 1]):
+            s += Mx[k] * hM[Mi[k]]
+        if useC:
+            t = 0.0
+            for k in range(Cp[i], Cp[i + 1]):
+                t += Cx[k] * hC[Ci[k]]
+            s = s + t
+        if useK:
+            t = 0.0
+            for k in range(Kp[i], Kp[i + 1]):
+                t += Kx[k] * hK[Ki[k]]
+            s = s + t
+        out[i] = s
+
+
 def make_integrator(method: str = "wilson", dt: float = 0.01, **params) -> _Integrator:
     """Build an integrator by name (``wilson``, ``newmark``, ``hht``) with its parameters."""
     problems = parameter_problems(method, params)
@@ -520,20 +587,24 @@ def integrate(M, C=None, K=None, P=None, u0=None, v0=None, dt: float = None,
     A = np.empty_like(U)
     t_out[0], U[0], V[0], A[0] = state.t, u[keep], v[keep], state.a[keep]
 
+    products = None
     if constant:
         factor = _Factor(integ.effective_matrix(M, C, K))
+        if HistoryProducts.usable(M, C, K):
+            products = HistoryProducts(M, C, K if integ.needs_hK else None)
     # Overflow is detected below and reported with the step; numpy's warnings would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(n_steps):
             state = _step(integ, state, step, t0, dt, constant, factor if constant else None,
-                          (M, C, K, load) if constant else at)
+                          (M, C, K, load) if constant else at, products)
             t_out[step + 1] = state.t
             U[step + 1], V[step + 1], A[step + 1] = state.u[keep], state.v[keep], state.a[keep]
     return History(t_out, U, V, A, integ.name, dict(integ.params))
 
 
-def _step(integ, state, step, t0, dt, constant, factor, system):
-    """One step of :func:`integrate`; ``system`` is (M, C, K, load) or the callable at(t)."""
+def _step(integ, state, step, t0, dt, constant, factor, system, products=None):
+    """One step of :func:`integrate`; ``system`` is (M, C, K, load) or the callable at(t);
+    ``products`` a :class:`HistoryProducts` of the constant matrices, if sparse."""
     # Times from the step index, so that round-off does not accumulate over 10⁴ steps.
     plan = integ.plan(t0 + step * dt)
     hM, hC, hK = integ.history(state)
@@ -546,11 +617,14 @@ def _step(integ, state, step, t0, dt, constant, factor, system):
             Pt = plan.load_weights[0] * P_eval
         else:
             Pt = sum(w * system(ti)[3] for ti, w in zip(plan.load_times, plan.load_weights))
-    rhs = Pt + Mt @ hM
-    if Ct is not None:
-        rhs = rhs + Ct @ hC
-    if integ.needs_hK:
-        rhs = rhs + Kt @ hK
+    if products is not None:
+        rhs = Pt + products(hM, hC, hK if integ.needs_hK else None)
+    else:
+        rhs = Pt + Mt @ hM
+        if Ct is not None:
+            rhs = rhs + Ct @ hC
+        if integ.needs_hK:
+            rhs = rhs + Kt @ hK
     if constant:
         x = factor.solve(rhs)
     else:
