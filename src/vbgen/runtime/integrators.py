@@ -693,6 +693,24 @@ def stability_limit(method: str = "wilson", **params) -> float:
     Newmark/HHT have the closed form 1/√(γ/2 − β) when β < γ/2; Wilson-θ is found from the
     spectral radius of :func:`amplification_matrix` (unconditional for θ ≥ 1.366).
     """
+    return _memo(_stability_limit, method, **params)
+
+
+def _memo(fn, *args, **params):
+    """fn(*args, **params), remembered per process: the limits below are pure functions of the
+    method and its parameters, found by scans of the spectral radius that every scenario's
+    time-step check would otherwise repeat."""
+    key = (fn.__name__, args, tuple(sorted((k, repr(v)) for k, v in params.items())))
+    if key not in _MEMO:
+        _MEMO[key] = fn(*args, **params)
+    return _MEMO[key]
+
+
+_MEMO: dict = {}
+
+
+def _stability_limit(method: str = "wilson", **params) -> float:
+    """The scans behind :func:`stability_limit` (not remembered)."""
     integ = make_integrator(method, 1.0, **params)
     if isinstance(integ, HHTAlpha):
         g, b = integ.gamma, integ.beta
@@ -716,6 +734,11 @@ def stability_limit(method: str = "wilson", **params) -> float:
 
 def _omega_for_period_error(method, accuracy, **params) -> float:
     """Largest Ω with period error ≤ accuracy (period error grows monotonically with Ω)."""
+    return _memo(_omega_for_period_error_scan, method, accuracy, **params)
+
+
+def _omega_for_period_error_scan(method, accuracy, **params) -> float:
+    """The bisection behind :func:`_omega_for_period_error` (not remembered)."""
     pe = lambda Om: spectral_properties(method, Om, **params)["period_error"]
     lo, hi = 1e-4, 0.1
     while pe(hi) < accuracy and hi < 1e3:

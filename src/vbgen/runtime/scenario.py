@@ -20,6 +20,7 @@ import importlib
 import math
 import os
 import sys
+import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -139,6 +140,11 @@ _BRIDGE_CACHE: dict[tuple[str, str], Any] = {}
 _BRIDGE_CACHE_SIZE = 2
 
 
+#: What a scenario derives from its bridge model alone (the lanes, the lowest modes), kept with
+#: the model while it lives: a study runs many scenarios on one loaded model.
+_DERIVED: "weakref.WeakKeyDictionary[Any, dict]" = weakref.WeakKeyDictionary()
+
+
 def shared_bridge(path: str | Path):
     """The bridge model of ``path``, loaded once per process while the file is unchanged.
 
@@ -225,7 +231,10 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
             # the model, so that one gets a model of its own
             dnode = root.get("damping")
             bridge = shared_bridge(bpath) if dnode is None else load_bridge(bpath)
-            lanes = {lane.name: lane for lane in build_lanes(bridge)}
+            lanes = _DERIVED.setdefault(bridge, {}).get("lanes")
+            if lanes is None:          # built once per model: they depend on the bridge only
+                lanes = _DERIVED[bridge]["lanes"] = {lane.name: lane
+                                                     for lane in build_lanes(bridge)}
             _damping_override(root.get("damping"), bridge, problems)
 
     # -- roughness -----------------------------------------------------------------------------
@@ -363,7 +372,11 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     if bridge_modes > 0:
         try:
             # the modes a vertical load excites: the lowest vertical and torsional ones
-            res = bridge.modal(min(3 * bridge_modes, bridge.ndof - 1))
+            n_modes = min(3 * bridge_modes, bridge.ndof - 1)
+            derived = _DERIVED.setdefault(bridge, {})
+            res = derived.get(("modes", n_modes))
+            if res is None:           # the same for every scenario on this model
+                res = derived[("modes", n_modes)] = bridge.modal(n_modes)
             f_all = np.asarray(res.omega) / (2 * math.pi)
             keep = [k for k, ty in enumerate(res.types) if ty in ("vertical", "torsional")]
             bridge_f = [float(f_all[k]) for k in (keep or range(len(f_all)))[:bridge_modes]]
