@@ -37,7 +37,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "0aafa62c286ae568037eafc5662a5f0e869bf059fc1c97333bc87c04c71e00c0"
+DEPENDENCIES_SHA256 = "d15e25a803962816605760cf4ece32fe4e7d32fe99f41783fbc8731fd827b1a7"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
