@@ -129,32 +129,15 @@ def _fleet_fill(sgn, dofs_in, N_in, dN_in, d2N_in, r_in, dr_in, d2r_in, dofs, do
 
 
 @njit(cache=True)
-def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
-                pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff,
-                hK, hC, hM, out, P):  # pragma: no cover - compiled
-    """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
-
-    Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
-    bridge DOFs U (sorted), the local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L as _local_blocks
-    builds them, then the solver's D = cM·M + cC·C + cK·K, B = cC·Cbv + cK·Kbv,
-    C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major; ``vals`` holds every vehicle's D, then
-    every B, every C, every L — the layout of solvers.PackedBlocks — with the section sizes
-    written to ``sec``); its terms of
-    M·hM + C·hC + K·hK added into ``out`` (the K terms skipped when ``skip_k``) and its load
-    (pb, pv) into ``P``, kept apart as CoupledSystem.apply and .load do (so the sums are the
-    same). Returns (U of all vehicles, vals) and writes meta[i] = (m, k).
-
-    The stamp buffers are not zeroed: every stamp (the template's, numpy_stamp) assigns each
-    entry of its outputs, and only entries at used slots, written by this step's stamp, are
-    read here.
-    """
+def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
+    """Every vehicle's touched bridge DOFs, sorted and unique per vehicle, concatenated in
+    vehicle order: (U, mstart, kc) with vehicle i's DOFs at U[mstart[i]:mstart[i+1]] and kc[i]
+    its contacts that touch the deck (a function of the contact kinematics alone)."""
     nveh = coff.shape[0] - 1
     nct, w = dofs_e.shape
     ubuf = np.empty(nct * w, np.int64)
     mstart = np.zeros(nveh + 1, np.int64)
-    tD = 0
-    tB = 0
-    tL = 0
+    kc = np.zeros(nveh, np.int64)
     for i in range(nveh):
         base = mstart[i]
         n = 0
@@ -175,14 +158,45 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
             if q == 0 or seg[q] != seg[q - 1]:
                 ubuf[base + m] = seg[q]
                 m += 1
-        meta[i, 0] = m
-        meta[i, 1] = k
+        kc[i] = k
         mstart[i + 1] = base + m
+    return ubuf[: mstart[nveh]].copy(), mstart, kc
+
+
+@njit(cache=True)
+def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
+                pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff,
+                hK, hC, hM, out, P):  # pragma: no cover - compiled
+    """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
+
+    Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
+    bridge DOFs U (sorted), the local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L as _local_blocks
+    builds them, then the solver's D = cM·M + cC·C + cK·K, B = cC·Cbv + cK·Kbv,
+    C = cC·Cvb + cK·Kvb and L into ``vals`` (row-major; ``vals`` holds every vehicle's D, then
+    every B, every C, every L — the layout of solvers.PackedBlocks — with the section sizes
+    written to ``sec``); its terms of
+    M·hM + C·hC + K·hK added into ``out`` (the K terms skipped when ``skip_k``) and its load
+    (pb, pv) into ``P``, kept apart as CoupledSystem.apply and .load do (so the sums are the
+    same). Returns (U of all vehicles, vals) and writes meta[i] = (m, k).
+
+    The stamp buffers are not zeroed: every stamp (the template's, numpy_stamp) assigns each
+    entry of its outputs, and only entries at used slots, written by this step's stamp, are
+    read here.
+    """
+    nveh = coff.shape[0] - 1
+    w = dofs_e.shape[1]
+    U, mstart, kc = _fleet_dofs(coff, dofs_e)
+    tD = 0
+    tB = 0
+    tL = 0
+    for i in range(nveh):
+        m = mstart[i + 1] - mstart[i]
+        meta[i, 0] = m
+        meta[i, 1] = kc[i]
         nv = nvoff[i + 1] - nvoff[i]
         tD += m * m
         tB += m * nv
-        tL += m * k
-    U = ubuf[: mstart[nveh]].copy()
+        tL += m * kc[i]
     vals = np.empty(tD + 2 * tB + tL)
     sec[0] = tD
     sec[1] = tB

@@ -37,7 +37,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "d15e25a803962816605760cf4ece32fe4e7d32fe99f41783fbc8731fd827b1a7"
+DEPENDENCIES_SHA256 = "7ff65a5d40293cb620258b674f26a4c708e2f4bb5d8aa5f48c673749d65a1cba"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

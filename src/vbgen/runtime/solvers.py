@@ -668,19 +668,8 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
     sum), and rhs[dofs] −= B_i A_vv⁻¹ r_v,i.
     ``where`` is a DOF-sized scratch of −1 (left so)."""
     nact = vidx.shape[0]
-    ntot = dofs.shape[0]
-    loc = np.empty(ntot, np.int64)
-    U = np.empty(ntot, np.int64)
-    mU = 0
-    for a in range(ntot):
-        d = dofs[a]
-        if where[d] < 0:
-            where[d] = mU
-            U[mU] = d
-            mU += 1
-        loc[a] = where[d]
-    for a in range(mU):
-        where[U[a]] = -1
+    U, loc = _first_unique(dofs, where)
+    mU = U.shape[0]
     K = 0
     for i in range(nact):
         K += k_sz[i]
@@ -727,17 +716,47 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
         at += m
         col += rank
     if col == K:                          # every factor of full rank: no padding to drop
-        return U[:mU].copy(), loc, Lf, Qf, keff
-    return U[:mU].copy(), loc, Lf[:, :col].copy(), Qf[:col].copy(), keff
+        return U, loc, Lf, Qf, keff
+    return U, loc, Lf[:, :col].copy(), Qf[:col].copy(), keff
+
+
+@njit(cache=True)
+def _first_unique(dofs, where):  # pragma: no cover - compiled
+    """(U, loc): the distinct entries of ``dofs`` in order of first appearance and each
+    entry's index in U. ``where`` is a DOF-sized scratch of −1 (left so)."""
+    ntot = dofs.shape[0]
+    loc = np.empty(ntot, np.int64)
+    U = np.empty(ntot, np.int64)
+    mU = 0
+    for a in range(ntot):
+        d = dofs[a]
+        if where[d] < 0:
+            where[d] = mU
+            U[mU] = d
+            mU += 1
+        loc[a] = where[d]
+    for a in range(mU):
+        where[U[a]] = -1
+    return U[:mU].copy(), loc
 
 
 @njit(cache=True)
 def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - compiled
-    """w = Lf (I + Qf G_UU Lf)⁻¹ Qf y_U, using the block structure: contact column c of Lf and
-    row c of Qf are non-zero only on their vehicle's DOFs (``loc``). G is column-major."""
+    """w = Lf (I + Qf G_UU Lf)⁻¹ Qf y_U (:func:`_woodbury_system`, :func:`_woodbury_rhs`)."""
+    A, _ = _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc)
+    b = _woodbury_rhs(Qf, yU, m_sz, k_sz, loc)
+    wk = np.linalg.solve(A, b)
+    return _lf_times(Lf, wk)
+
+
+@njit(cache=True)
+def _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compiled
+    """(I + Qf G_UU Lf, G_UU gathered) for the Woodbury correction, using the block structure:
+    contact column c of Lf and row c of Qf are non-zero only on their vehicle's DOFs
+    (``loc``). G is column-major; the gathered copy is Gu[a, q] = G[U_q, U_a]."""
     mU = Lf.shape[0]
     K = Lf.shape[1]
-    Gu = np.empty((mU, mU))               # Gu[a, q] = G[U_q, U_a]: G_UU gathered once
+    Gu = np.empty((mU, mU))               # G_UU gathered once
     for a in range(mU):
         ga = p[a]
         for q in range(mU):
@@ -750,7 +769,6 @@ def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - 
                 for q in range(mU):
                     HT[c, q] += Gu[r, q] * val
     A = np.eye(K)
-    b = np.zeros(K)
     at = 0
     col = 0
     for i in range(m_sz.shape[0]):
@@ -766,14 +784,37 @@ def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - 
             for j in range(k):
                 Qv[j, r] = Qf[col + j, lr]
         A[col: col + k, :] += Qv @ Hv
+        at += m
+        col += k
+    return A, Gu
+
+
+@njit(cache=True)
+def _woodbury_rhs(Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - compiled
+    """Qf y_U over each vehicle's block of Qf."""
+    K = Qf.shape[0]
+    b = np.zeros(K)
+    at = 0
+    col = 0
+    for i in range(m_sz.shape[0]):
+        m = m_sz[i]
+        k = k_sz[i]
         for j in range(k):
             acc = 0.0
             for r in range(m):
-                acc += Qv[j, r] * yU[loc[at + r]]
+                lr = loc[at + r]
+                acc += Qf[col + j, lr] * yU[lr]
             b[col + j] = acc
         at += m
         col += k
-    wk = np.linalg.solve(A, b)
+    return b
+
+
+@njit(cache=True)
+def _lf_times(Lf, wk):  # pragma: no cover - compiled
+    """Lf wk, row by row."""
+    mU = Lf.shape[0]
+    K = Lf.shape[1]
     w = np.zeros(mU)
     for r in range(mU):
         acc = 0.0
@@ -781,6 +822,63 @@ def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - 
             acc += Lf[r, e] * wk[e]
         w[r] = acc
     return w
+
+
+@njit(cache=True)
+def _lu_factor(A, piv):  # pragma: no cover - compiled
+    """A = P L U in place (Gaussian elimination with partial pivoting, row-major; the row
+    exchanges in ``piv``). Returns False at a zero or non-finite pivot (the matrix is singular
+    to working precision), leaving A partly factorised. Used where a LAPACK call must not
+    raise: inside the overlapped step (``fused``), whose caller then takes the serial path."""
+    n = A.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            v = abs(A[i, k])
+            if v > big:
+                big = v
+                p = i
+        piv[k] = p
+        if not (big > 0.0 and big < np.inf):
+            return False
+        if p != k:
+            for j in range(n):
+                t = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = t
+        d = A[k, k]
+        for i in range(k + 1, n):
+            f = A[i, k] / d
+            A[i, k] = f
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= f * A[k, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve(LU, piv, b):  # pragma: no cover - compiled
+    """x of A x = b from :func:`_lu_factor`'s LU and ``piv`` (b is left unchanged)."""
+    n = LU.shape[0]
+    x = b.copy()
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            t = x[k]
+            x[k] = x[p]
+            x[p] = t
+    for i in range(n):
+        acc = x[i]
+        for j in range(i):
+            acc -= LU[i, j] * x[j]
+        x[i] = acc
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for j in range(i + 1, n):
+            acc -= LU[i, j] * x[j]
+        x[i] = acc / LU[i, i]
+    return x
 
 
 @njit(cache=True)
