@@ -14,7 +14,8 @@ gaps. For each, side by side in one run:
 * measured speed-up = step time of (a) / step time of (b), and its share of the ceiling
   (target ≥ 80 %);
 * coupled step (b) / bridge-alone Wilson-θ step (same factorisation, same rhs products)
-  (target ≤ 1.5);
+  (target ≤ 1.5); where (b) runs the bridge's and the vehicles' parts of its step on two
+  threads (a large bridge), also (b) on one thread;
 * share of the step spent in the generated stamp kernels.
 """
 
@@ -33,6 +34,7 @@ from pathlib import Path
 for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
+import numba                                                     # noqa: E402
 import numpy as np                                               # noqa: E402
 import scipy.sparse.linalg as spla                               # noqa: E402
 
@@ -140,6 +142,7 @@ def measure(sc_dict, base, n_ref, n_fast):
         out[f"{solver_name}_loop"] = {k: t[k] / max(log.steps_done, 1)
                                       for k in ("blocks", "rhs", "solve", "update")}
         out[f"{solver_name}_compiled_steps"] = t["compiled_steps"]
+        out[f"{solver_name}_overlapped_steps"] = t["overlapped_steps"]
         return per, t["kernel"] / max(log.steps_done, 1), solver
     for staged in (False, True):       # warm-up (numba) of both paths, vehicles on the deck
         run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ, make_solver("fast"), 3,
@@ -176,6 +179,17 @@ def measure(sc_dict, base, n_ref, n_fast):
     kern = float(np.median(kerns))
     loop = out["fast_loop"]
     out["compiled"] = out["fast_compiled_steps"]
+    out["overlapped"] = out["fast_overlapped_steps"]
+    # the same (b) run on one thread: where the step overlaps the bridge's and the vehicles'
+    # parts, this is what it costs without the second core (the same arithmetic, in turn)
+    threads = numba.get_num_threads()
+    out["t_fast_1"] = None
+    if out["overlapped"]:
+        numba.set_num_threads(1)
+        try:
+            out["t_fast_1"], _, _ = step_time("fast", n_fast)
+        finally:
+            numba.set_num_threads(threads)
     # the same run stage by stage (compiled_step=False): the solver's own timers split it
     out["t_staged"], _, staged = step_time("fast", n_fast, compiled_step=False)
     ft = staged.timers
@@ -238,9 +252,13 @@ def main(argv=None) -> int:
               f"{1e3 * r['t_ref']:.2f} | {1e3 * r['t_fast']:.3f} | {r['speedup']:.1f} | "
               f"{100 * r['speedup'] / r['ceiling']:.0f} % | {100 * r['speedup'] / r['ceiling_own']:.0f} % | "
               f"{1e3 * r['t_alone']:.3f} | {r['coupled_over_alone']:.2f} | {100 * r['kernel_share']:.1f} % |")
-        print(f"    (b) split per step (ms; {r['compiled']} compiled steps): {r['split']}")
+        print(f"    (b) split per step (ms; {r['compiled']} compiled steps, {r['overlapped']} of "
+              f"them overlapped): {r['split']}")
         print("    coupled / alone of the three (b)/bridge-alone pairs: "
               + ", ".join(f"{x:.2f}" for x in r["pair_ratios"]))
+        if r["t_fast_1"] is not None:
+            print(f"    (b) on one thread (the two parts in turn): {1e3 * r['t_fast_1']:.3f} ms per "
+                  f"step, {r['t_fast_1'] / r['t_alone']:.2f} of the bridge-alone step")
     if tmp is not None:
         tmp.cleanup()
     return 0

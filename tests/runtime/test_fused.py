@@ -54,11 +54,30 @@ def _run(solver, n, method=("wilson", {}), **kw):
     return log, np.array([r[0] for r in rec]), np.array([r[1] for r in rec]), system
 
 
+@pytest.fixture(params=["serial", "overlap"])
+def step_mode(request, monkeypatch):
+    """The compiled step serial, or with the bridge's and the vehicles' parts side by side
+    (forced: by default only a bridge of ≥ OVERLAP_MIN_NNZ factor non-zeros overlaps)."""
+    monkeypatch.setattr(fused, "_overlap_default", lambda lu: request.param == "overlap")
+    return request.param
+
+
+def _check_overlapped(log, mode, n):
+    """Overlap mode: most steps overlapped, and the steps with no vehicle on the deck (at the
+    end) or a DOF outside G took the serial step inside the same call. Serial mode: none."""
+    k = log.timers["overlapped_steps"]
+    if mode == "overlap":
+        assert 0 < k < n
+    else:
+        assert k == 0
+
+
 @pytest.mark.parametrize("method", [("wilson", {}), ("newmark", {}), ("hht", {"alpha": -0.1})])
-def test_compiled_step_equals_the_stage_by_stage_path(method):
+def test_compiled_step_equals_the_stage_by_stage_path(method, step_mode):
     n = 700    # 3.5 s: every vehicle enters, crosses and has left by the end
     log, U, F, system = _run(make_solver("fast"), n, method)
     assert log.timers["compiled_steps"] == n
+    _check_overlapped(log, step_mode, n)
     log2, U2, F2, _ = _run(make_solver("fast"), n, method, compiled_step=False)
     assert log2.timers["compiled_steps"] == 0
     # the same kernels in the same order: equal to round-off
@@ -71,7 +90,7 @@ def test_compiled_step_equals_the_stage_by_stage_path(method):
     assert not any(v.contact_state(n * 5e-3).on_bridge.any() for v in system.vehicles)
 
 
-def test_compiled_step_agrees_with_the_reference_solver_and_extends_G():
+def test_compiled_step_agrees_with_the_reference_solver_and_extends_G(step_mode):
     """With no memory for a precomputed G, each newly touched DOF makes the compiled step hand
     the step to the packed path (which extends G): the run must still agree with the
     reference solver, as the issue requires of (a) and (b) (1e-8 relative)."""
@@ -80,6 +99,7 @@ def test_compiled_step_agrees_with_the_reference_solver_and_extends_G():
     log, U, F, _ = _run(solver, n)
     extended = n - log.timers["compiled_steps"]
     assert 0 < extended < n
+    _check_overlapped(log, step_mode, n)
     assert len(solver.D) > 0
     _, Ur, Fr, _ = _run(make_solver("reference"), n)
     assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
@@ -91,6 +111,66 @@ def test_only_the_fast_solver_in_partial_mode_takes_the_compiled_step():
                    make_solver("modal", n_modes=6)):
         log, *_ = _run(solver, 20)
         assert log.timers["compiled_steps"] == 0, solver.name
+
+
+def test_the_overlapped_step_gives_the_same_numbers_on_one_thread_and_two(monkeypatch):
+    """The two parts write disjoint outputs and the remainder is serial: the thread count
+    cannot change a digit (with one thread numba runs the two tasks one after the other)."""
+    import numba
+    if numba.config.NUMBA_NUM_THREADS < 2:
+        pytest.skip("numba has a single thread here")
+    monkeypatch.setattr(fused, "_overlap_default", lambda lu: True)
+    n = 400
+    before = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        log1, U1, F1, _ = _run(make_solver("fast"), n)
+        numba.set_num_threads(2)
+        log2, U2, F2, _ = _run(make_solver("fast"), n)
+    finally:
+        numba.set_num_threads(before)
+    assert log1.timers["overlapped_steps"] == log2.timers["overlapped_steps"] > 0
+    assert np.array_equal(U1, U2) and np.array_equal(F1, F2)
+
+
+def test_a_non_finite_load_stops_the_overlapped_step_as_the_serial_one(monkeypatch):
+    """NaN in the roughness under one vehicle: the overlapped step hands the step to the
+    serial one, which refuses it before any solve, and the run stops at that step as before."""
+    class NaNRoad(SinusoidalRoad):
+        def evaluate(self, s, track="left"):
+            r, dr, d2r = super().evaluate(s, track)
+            return np.where(np.asarray(s) > 20.0, np.nan, r), dr, d2r
+
+    monkeypatch.setattr(fused, "_overlap_default", lambda lu: True)
+    lane = BeamLane(30.0, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=10.0)
+    road = NaNRoad(0.002, 4.0)
+    vs = [Vehicle(n, sprung_mass(1000.0, 2e5), lane, road, start=s0,
+                  speed=SpeedLaw.constant(10.0)) for n, s0 in (("x", 12.0), ("y", 9.0))]
+    system = CoupledSystem(lane.M, 0 * lane.M, lane.K, vs)
+    log = run(system, make_integrator("wilson", 1e-2), make_solver("fast"), 300)
+    assert not log.complete and log.steps_done == 79
+    assert "at step 80, t = 0.8 s" in log.stop_reason
+    assert log.timers["overlapped_steps"] == 79
+
+
+def test_the_small_lu_of_the_overlapped_step_against_numpy():
+    """_lu_factor/_lu_solve (used where LAPACK must not raise): numpy's solve on random and
+    pivoting-dependent matrices, and a singular matrix reported, not divided by."""
+    from vbgen.runtime.solvers import _lu_factor, _lu_solve
+    rng = np.random.default_rng(3)
+    for n in (2, 7, 50):
+        A = rng.normal(size=(n, n))
+        A[0, 0] = 0.0                    # the first pivot must come from another row
+        b = rng.normal(size=n)
+        LU, piv = A.copy(), np.zeros(n, np.int64)
+        assert _lu_factor(LU, piv)
+        x = _lu_solve(LU, piv, b)
+        ref = np.linalg.solve(A, b)
+        assert np.abs(x - ref).max() <= 1e-10 * np.abs(ref).max()
+    S = rng.normal(size=(5, 5))
+    S[3] = 2.0 * S[1]                    # rank 4
+    S[:, 2] = 0.0
+    assert not _lu_factor(S.copy(), np.zeros(5, np.int64))
 
 
 def test_a_single_vehicle_takes_the_compiled_step():

@@ -643,9 +643,12 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     ``update`` the integrator update, ``record`` the contact forces at t_{n+1} and ``record``.
     With one fleet of every vehicle and the fast solver in "partial" mode, the step's
     coupled-only work after the stamps is one compiled call (:mod:`vbgen.runtime.fused`; its
-    time is in ``solve``, their number in ``compiled_steps``); ``compiled_step=False`` takes
-    the same work stage by stage (the solver's own timers then split it; the results agree to
-    round-off).
+    time is in ``solve``, their number in ``compiled_steps``). On a large bridge that call runs
+    the bridge's part of the step (its history products M·hM + C·hC, whose time is then in
+    ``solve`` too, and its substitutions) and the vehicles' part on two threads
+    (``overlapped_steps`` counts those steps).
+    ``compiled_step=False`` takes the same work stage by stage (the solver's own timers then
+    split it; the results agree to round-off).
     """
     log = RunLog()
     coeffs = integ.coefficients
@@ -707,26 +710,27 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     fused = None
     if compiled_step and packed and plan.load_times == (plan.t_eval,):
         if CoupledStep.usable(solver, fleets, nveh):
-            fused = CoupledStep(fleets[0], solver, size, loc)
+            fused = CoupledStep(fleets[0], solver, size, loc, products=products)
     next_plan = plan
     for step in range(n_steps):
         plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
-        if products is not None:
-            rb = products(hM, hC, None if skip_k else hK)
-        else:
-            rb = Mb @ hM[:nb]
-            rb += damp(hC[:nb])
-            if not skip_k:
-                rb += Kb @ hK[:nb]
         if fused is not None:      # its buffers, reused (nothing keeps them past the step)
             out, P = fused.out, fused.P
             out[nb:] = 0.0
             P[:] = 0.0
         else:
             out, P = np.zeros(size), np.zeros(size)
-        out[:nb] = rb
+        if fused is None or not fused.forms_products:
+            if products is not None:
+                rb = products(hM, hC, None if skip_k else hK)
+            else:
+                rb = Mb @ hM[:nb]
+                rb += damp(hC[:nb])
+                if not skip_k:
+                    rb += Kb @ hK[:nb]
+            out[:nb] = rb
         c1 = time.perf_counter()
         if fused is not None:
             x, ok, whole = _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver,
@@ -790,7 +794,8 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     log.timers = {"loop": t_loop, "blocks": t_blocks, "rhs": t_rhs, "solve": t_solve,
                   "update": t_update,
                   "record": t_record, "kernel": sum(v.kernel_time for v in system.vehicles),
-                  "solver": solver.timers.as_dict(), "compiled_steps": n_compiled}
+                  "solver": solver.timers.as_dict(), "compiled_steps": n_compiled,
+                  "overlapped_steps": fused.overlapped if fused is not None else 0}
     return log
 
 

@@ -22,14 +22,22 @@ The kernels called here live in other files, so this module records their source
 
 from __future__ import annotations
 
+import ctypes
+import sys
+
 import numpy as np
-from numba import njit
+import numba
+from numba import njit, prange
 
 from vbgen.runtime import jitdeps
-from vbgen.runtime.fleet import _finite, _fleet_fill, _fleet_positions, _fleet_step
+from vbgen.runtime.fleet import (_finite, _fleet_dofs, _fleet_fill, _fleet_positions,
+                                 _fleet_step)
+from vbgen.runtime.integrators import _history_products
 from vbgen.runtime.lanes import _shape_kernel
 from vbgen.runtime.roughness import _hermite5_eval
-from vbgen.runtime.solvers import FastSolver, _lowrank_system, _vehicle_back, _woodbury_lowrank
+from vbgen.runtime.solvers import (FastSolver, _first_unique, _lf_times, _lowrank_system,
+                                   _lu_factor, _lu_solve, _vehicle_back, _woodbury_lowrank,
+                                   _woodbury_rhs, _woodbury_system)
 from vbgen.runtime.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
 
@@ -37,7 +45,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "7ff65a5d40293cb620258b674f26a4c708e2f4bb5d8aa5f48c673749d65a1cba"
+DEPENDENCIES_SHA256 = "38a874155310b80d23f9ff67c172bc9febed3ee076cbf00f6e0cc4698c5b07eb"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -113,29 +121,8 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     for i in range(mU):
         pU[i] = pos[U2[i]]
     _forward_full(Lp, Li, Lx, pr, rhs, c)
-    same = nkey[0] == mU
-    if same:
-        for i in range(mU):
-            if key[i] != U2[i]:
-                same = False
-                break
-    if not same:                 # the contacts moved to other elements: a new reach
-        seeds = np.empty(2 * mU, np.int64)
-        for i in range(mU):
-            seeds[i] = pc[U2[i]]
-            seeds[mU + i] = pr[U2[i]]
-        if tree:
-            r = _tree_reach(parent, seeds, mark, tag)
-        else:
-            r = _reach(gptr, gind, seeds, mark, tag, stack)
-        nr = r.shape[0]
-        for i in range(nr):
-            reach[i] = r[i]
-            rows[nr - 1 - i] = r[i]
-        nreach[0] = nr
-        for i in range(mU):
-            key[i] = U2[i]
-        nkey[0] = mU
+    _update_reach(U2, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach,
+                  rows, nreach)
     nr = nreach[0]
     cols = reach[:nr]
     yU = _back_partial(Up, Ui, Ux, diag, pc, c, rows[:nr], U2, z)
@@ -144,6 +131,267 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     _back_full(Up, Ui, Ux, diag, pc, c, xb)
     x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
     return OK, U, vals
+
+
+# -- the step with the vehicles' work beside the bridge's -----------------------------------------
+#
+# The coupled-only work of a step splits in two parts that need nothing of each other until the
+# Woodbury correction: the bridge's (the whole forward substitution of the bridge's own
+# right-hand side and y_U of it by the partial back substitution) and the vehicles' (their
+# blocks, condensation, the k×k Woodbury matrix and its LU factors). By linearity
+#     y_U = (A_b⁻¹ (r_A + E_U r_B))_U = (A_b⁻¹ r_A)_U + G_UU r_B,
+# with r_A the bridge's right-hand side and r_B the vehicles' load on the touched DOFs, and
+#     x_b = A_b⁻¹ (r_A + E_U (r_B − w)),
+# so the one sparse forward update carries both r_B and the correction w. The two parts run on
+# two threads (numba's prange over two tasks), and the serial remainder is the Woodbury solve,
+# the sparse forward update and the whole back substitution. With one thread the two tasks run
+# one after the other: the same arithmetic, so the same numbers.
+
+
+@njit(cache=_CACHE)
+def _bridge_task(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, rows, U2, z,
+                 yA, products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, hM, hC,
+                 hK):  # pragma: no cover - compiled
+    """With ``products``, out[:nb] = M·hM + C·hC (+ K·hK) (else the caller put them there);
+    then r_A = wload·P + out (the bridge rows), c = L⁻¹ Pr r_A, y_A = (A_b⁻¹ r_A)_U into yA."""
+    if products:
+        _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC, Kp, Ki, Kx, hK, useC, useK, out[:nb])
+    for i in range(nb):
+        rA[i] = P[i] * wload + out[i]
+    if not _finite(rA):
+        return NON_FINITE
+    _forward_full(Lp, Li, Lx, pr, rA, c)
+    y = _back_partial(Up, Ui, Ux, diag, pc, c, rows, U2, z)
+    for i in range(y.shape[0]):
+        yA[i] = y[i]
+    return OK
+
+
+@njit(cache=_CACHE)
+def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
+                  pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
+                  voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, G, U2,
+                  pU, outv, Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB,
+                  ws_rB, ws_rv, ws_i, sizes):  # pragma: no cover - compiled
+    """The vehicles' part: ``_fleet_step`` into the zeroed buffers ``outv``/``Pv``, their
+    right-hand side r_v, the touched DOFs' load r_B (minus the condensed B A_vv⁻¹ r_v), the
+    low-rank system, I + Qf G_UU Lf in LU factors and G_UU r_B, all into the ``ws_*``
+    workspaces (their sizes in ``sizes``). Leaves outv, Pv and sbv zero. Returns OK, or
+    NON_FINITE / a zero pivot (2) for the caller's serial path to handle."""
+    U, vals = _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
+                          kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                          cK, skip_k, voff, hK, hC, hM, outv, Pv)
+    nveh = meta.shape[0]
+    nvt = rv_off[nveh]
+    rv = ws_rv[:nvt]
+    finite = True
+    for j in range(nvt):
+        e = nb + j
+        rv[j] = (P[e] + Pv[e]) * wload + (out[e] + outv[e])
+        Pv[e] = 0.0
+        outv[e] = 0.0
+        if not (rv[j] - rv[j] == 0.0):
+            finite = False
+    mU = U2.shape[0]
+    for a in range(mU):
+        d = U2[a]
+        sbv[d] = Pv[d] * wload + outv[d]
+        Pv[d] = 0.0
+        outv[d] = 0.0
+        if not (sbv[d] - sbv[d] == 0.0):
+            finite = False
+    if not (finite and _finite(vals)):
+        for a in range(mU):
+            sbv[U2[a]] = 0.0
+        return NON_FINITE
+    nact = 0
+    for i in range(nveh):
+        if meta[i, 0] > 0:
+            nact += 1
+    vidx = ws_i[0:nact]
+    m_sz = ws_i[nveh: nveh + nact]
+    k_sz = np.empty(nact, np.int64)
+    a = 0
+    for i in range(nveh):
+        if meta[i, 0] > 0:
+            vidx[a] = i
+            m_sz[a] = meta[i, 0]
+            k_sz[a] = meta[i, 1]
+            a += 1
+    tD = sec[0]
+    tB = sec[1]
+    _, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
+                                          vals[:tD], vals[tD: tD + tB],
+                                          vals[tD + tB: tD + 2 * tB], vals[tD + 2 * tB:], rv,
+                                          sbv, where)
+    rB = ws_rB[:mU]
+    for a in range(mU):
+        rB[a] = sbv[U2[a]]
+        sbv[U2[a]] = 0.0
+    A, Gu = _woodbury_system(G, pU, Lf, Qf, m_sz, keff, lc)
+    K = A.shape[0]
+    gB = ws_gB[:mU]
+    gB[:] = 0.0
+    for a in range(mU):          # G_UU r_B, with Gu[a, q] = G[U_q, U_a]
+        ra = rB[a]
+        if ra != 0.0:
+            for q in range(mU):
+                gB[q] += Gu[a, q] * ra
+    LU = ws_LU[:K * K].reshape((K, K))
+    LU[:, :] = A
+    if not _lu_factor(LU, ws_piv[:K]):
+        return 2
+    ws_Lf[:mU * K] = Lf.ravel()
+    ws_Qf[:K * mU] = Qf.ravel()
+    ws_U[:U.shape[0]] = U
+    ws_lc[:lc.shape[0]] = lc
+    ws_vals[:vals.shape[0]] = vals
+    ws_i[2 * nveh: 2 * nveh + nact] = keff
+    sizes[0] = U.shape[0]
+    sizes[1] = vals.shape[0]
+    sizes[2] = nact
+    sizes[3] = K
+    return OK
+
+
+@njit(parallel=True, cache=_CACHE)
+def _two_tasks(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, rows, U2, z, yA,
+               coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb, pv,
+               nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff, hK,
+               hC, hM, ainv, ainv_off, nv, rv_off, where, G, pU, outv, Pv, sbv, ws_U, ws_lc,
+               ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags,
+               products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC,
+               useK):  # pragma: no cover - compiled
+    """:func:`_bridge_task` and :func:`_vehicle_task` side by side (one thread each)."""
+    for t in prange(2):
+        if t == 0:
+            flags[0] = _bridge_task(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag,
+                                    pc, rows, U2, z, yA, products, Mp, Mi, Mx, Cp, Ci, Cx, Kp,
+                                    Ki, Kx, useC, useK, hM, hC, hK)
+        else:
+            flags[1] = _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv,
+                                     kbv, cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc,
+                                     scratch, meta, sec, cM, cC, cK, skip_k, voff, hK, hC, hM,
+                                     out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, G,
+                                     U2, pU, outv, Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
+                                     ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes)
+
+
+@njit(cache=_CACHE)
+def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
+                          kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                          cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv,
+                          rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree,
+                          parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
+                          nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
+                          ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
+                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC,
+                          useK):  # pragma: no cover - compiled
+    """:func:`_coupled_step` with the bridge's and the vehicles' parts on two threads.
+
+    With ``products`` the bridge's history products M·hM + C·hC (+ K·hK) are formed here, in
+    the bridge's part (:class:`~vbgen.runtime.integrators.HistoryProducts`' kernel, CSR arrays
+    Mp … Kx); otherwise the caller has put them in out[:nb].
+
+    The touched DOFs U follow from the contact kinematics alone (``_fleet_dofs``), so the
+    reach is known before either part starts. Any step off the common path — no vehicle on
+    the deck, a DOF outside G, a non-finite load or block, a singular Woodbury matrix — is
+    taken by :func:`_coupled_step` from the start (neither part changes ``out`` or ``P``), so
+    its statuses and errors are those of the serial step. Returns (status, U, vals) as it does;
+    U and vals are views of the workspaces, valid until the next step.
+    """
+    flags[0] = -1                # stays so unless both parts run (``CoupledStep.overlapped``)
+    flags[1] = -1
+    Uf0, _, _ = _fleet_dofs(coff, dofs_e)
+    U2, _ = _first_unique(Uf0, where)
+    mU = U2.shape[0]
+    ok = mU > 0
+    pU = np.empty(mU, np.int64)
+    for i in range(mU):
+        pU[i] = pos[U2[i]]
+        if pU[i] < 0:
+            ok = False
+    if ok:
+        _update_reach(U2, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach,
+                      rows, nreach)
+        nr = nreach[0]
+        _two_tasks(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, rows[:nr],
+                   U2, z, yA, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv,
+                   cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                   cK, skip_k, voff, hK, hC, hM, ainv, ainv_off, nv, rv_off, where, G, pU, outv,
+                   Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB,
+                   ws_rv, ws_i, sizes, flags, products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx,
+                   useC, useK)
+        ok = flags[0] == OK and flags[1] == OK
+    elif products:               # the serial step below expects the products in out[:nb]
+        _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC, Kp, Ki, Kx, hK, useC, useK, out[:nb])
+    if not ok:
+        return _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
+                             kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM,
+                             cC, cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off,
+                             nv, rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc,
+                             tree, parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach,
+                             rows, nreach, x)
+    # the serial remainder: the Woodbury solve, the sparse forward update, the back substitution
+    nU, nvals, nact, K = sizes[0], sizes[1], sizes[2], sizes[3]
+    nveh = meta.shape[0]
+    U = ws_U[:nU]
+    vals = ws_vals[:nvals]
+    vidx = ws_i[0:nact]
+    m_sz = ws_i[nveh: nveh + nact]
+    keff = ws_i[2 * nveh: 2 * nveh + nact]
+    Lf = ws_Lf[:mU * K].reshape((mU, K))
+    Qf = ws_Qf[:K * mU].reshape((K, mU))
+    y = np.empty(mU)
+    for a in range(mU):
+        y[a] = yA[a] + ws_gB[a]
+    b = _woodbury_rhs(Qf, y, m_sz, keff, ws_lc[:nU])
+    wk = _lu_solve(ws_LU[:K * K].reshape((K, K)), ws_piv[:K], b)
+    w = _lf_times(Lf, wk)
+    for a in range(mU):
+        w[a] -= ws_rB[a]
+    nr = nreach[0]
+    _forward_sparse(Lp, Li, Lx, pr, c, reach[:nr], U2, w, z)
+    xb = x[:nb]
+    _back_full(Up, Ui, Ux, diag, pc, c, xb)
+    tD = sec[0]
+    tB = sec[1]
+    x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, vals[tD + tB: tD + 2 * tB],
+                           ws_rv, xb)
+    return OK, U, vals
+
+
+@njit(cache=_CACHE)
+def _update_reach(U, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach, rows,
+                  nreach):  # pragma: no cover - compiled
+    """The reach of the touched DOFs U (ascending in ``reach``, descending in ``rows``, its
+    size in ``nreach``), searched again only when U differs from the last step's (``key``):
+    the contacts stay on the same elements for several steps."""
+    mU = U.shape[0]
+    same = nkey[0] == mU
+    if same:
+        for i in range(mU):
+            if key[i] != U[i]:
+                same = False
+                break
+    if same:
+        return
+    seeds = np.empty(2 * mU, np.int64)
+    for i in range(mU):
+        seeds[i] = pc[U[i]]
+        seeds[mU + i] = pr[U[i]]
+    if tree:
+        r = _tree_reach(parent, seeds, mark, tag)
+    else:
+        r = _reach(gptr, gind, seeds, mark, tag, stack)
+    nr = r.shape[0]
+    for i in range(nr):
+        reach[i] = r[i]
+        rows[nr - 1 - i] = r[i]
+    nreach[0] = nr
+    for i in range(mU):
+        key[i] = U[i]
+    nkey[0] = mU
 
 
 @njit(cache=_CACHE)
@@ -214,16 +462,66 @@ class FleetKinematics:
         return _fleet_kinematics(t, k, *self._head)
 
 
+#: The overlapped step is used when the bridge's factors have at least this many non-zeros:
+#: below it the bridge's part of a step is too short for a second thread to pay (starting the
+#: two tasks costs a few microseconds, and on the 60- and 119-DOF verification beams the step
+#: measured slower with it).
+OVERLAP_MIN_NNZ = 50_000
+
+_MALLOC_SET = [False]
+
+
+def _keep_freed_memory() -> None:
+    """Raise glibc's malloc trim and mmap thresholds, once per process (Linux with glibc).
+
+    Once a process has a second thread (numba's, for the overlapped step), glibc's handing
+    freed memory back to the system after every step made the next step's arrays fault their
+    pages in again, with the cost of a multi-threaded process: on the 10 000-DOF grillage a
+    whole solve that allocates its two vectors went from 0.32 to 0.54 ms, and stayed so.
+    Keeping freed memory (up to 128 MiB) in the heap, and arrays under 32 MiB off mmap, keeps
+    the steps as cheap as in a single-threaded process. Elsewhere this does nothing."""
+    if _MALLOC_SET[0] or not sys.platform.startswith("linux"):
+        return
+    _MALLOC_SET[0] = True
+    try:
+        libc = ctypes.CDLL("libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):   # not glibc
+        return
+    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
+    mallopt(M_TRIM_THRESHOLD, 128 * 2**20)
+    mallopt(M_MMAP_THRESHOLD, 32 * 2**20)
+
+
+def _overlap_default(lu) -> bool:
+    """Whether :class:`CoupledStep` overlaps by default: a bridge whose factors have at least
+    :data:`OVERLAP_MIN_NNZ` non-zeros, and numba allowed two threads (read from its
+    configuration, which starts no thread)."""
+    return lu.nnz >= OVERLAP_MIN_NNZ and numba.config.NUMBA_NUM_THREADS >= 2
+
+
 class CoupledStep:
     """Binds a fleet (every vehicle of the system, in order) and a :class:`FastSolver` in
-    "partial" mode to :func:`_coupled_step`; :meth:`__call__` runs one step's coupled-only
-    work. Built by ``coupling.run`` after the solver's set-up; see :meth:`usable`."""
+    "partial" mode to :func:`_coupled_step_overlap` or the serial :func:`_coupled_step`;
+    :meth:`__call__` runs one step's coupled-only work. Built by ``coupling.run`` after the
+    solver's set-up; see :meth:`usable`.
 
-    def __init__(self, fleet, solver, size: int, loc: np.ndarray):
+    ``overlap``: None (default) decides by :func:`_overlap_default`; True or False forces the
+    choice. ``products``: the run's :class:`~vbgen.runtime.integrators.HistoryProducts`,
+    formed in the overlapped step's bridge part (``forms_products``)."""
+
+    def __init__(self, fleet, solver, size: int, loc: np.ndarray, overlap: bool | None = None,
+                 products=None):
         f, s = fleet, solver
         lu = s.factor
         n = lu.n
         self.fleet, self.solver, self.n = f, s, n
+        if overlap is None:
+            overlap = _overlap_default(lu)
+        self.overlap = bool(overlap)
+        self.overlapped = 0      # steps whose two parts ran side by side
+        if self.overlap:
+            _keep_freed_memory()
         self.x = np.zeros(size)
         self.out = np.zeros(size)       # the step's M·hM + C·hC (+ K·hK) and load, reused
         self.P = np.zeros(size)
@@ -241,6 +539,30 @@ class CoupledStep:
                              lu._graph[0], lu._graph[1], lu._mark, lu._tag, lu._stack, lu._z,
                              self._c, self._key, self._nkey, self._reach, self._rows,
                              self._nreach, self.x)
+        # workspaces of the overlapped step, at their largest: every contact slot a distinct
+        # DOF (m_i ≤ w·nc_i) and every contact of full rank (k_i ≤ nc_i)
+        nc = np.diff(f.coff)
+        nvs = np.asarray(f.nvs, np.int64)
+        m_cap = f.w * nc
+        cap_u, cap_k = int(m_cap.sum()), int(nc.sum())
+        cap_vals = int((m_cap * m_cap + 2 * m_cap * nvs + m_cap * nc).sum())
+        nveh = len(nc)
+        self._work = (np.zeros(size), np.zeros(size), np.zeros(size), np.empty(n),
+                      np.empty(cap_u), np.empty(cap_u, np.int64), np.empty(cap_u, np.int64),
+                      np.empty(cap_vals), np.empty(cap_u * cap_k), np.empty(cap_k * cap_u),
+                      np.empty(cap_k * cap_k), np.empty(cap_k, np.int64), np.empty(cap_u),
+                      np.empty(cap_u), np.empty(int(nvs.sum())), np.empty(3 * nveh, np.int64),
+                      np.zeros(4, np.int64), np.zeros(2, np.int64))
+        # the bridge's history products (a HistoryProducts) formed in the bridge's part of the
+        # overlapped step; without them the caller forms them (``forms_products``)
+        self.forms_products = self.overlap and products is not None
+        if self.forms_products:
+            (Mp, Mi, Mx), (Cp, Ci, Cx), (Kp, Ki, Kx) = products._mats
+            self._products = (True, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, *products._use)
+        else:
+            z32, z = np.zeros(1, np.uint32), np.zeros(0)
+            self._products = (False, z32, z32[:0], z, z32, z32[:0], z, z32, z32[:0], z, False,
+                              False)
 
     @staticmethod
     def usable(solver, fleets, nveh: int) -> bool:
@@ -249,13 +571,28 @@ class CoupledStep:
                 and len(fleets) == 1 and fleets[0].index == list(range(nveh)))
 
     def __call__(self, coefficients, skip_k, hK, hC, hM, out, P, wload):
-        """The coupled-only work of one step (blocks at the fleet's slot 0, already stamped).
+        """The coupled-only work of one step (blocks at the fleet's slot 0, already stamped;
+        out[:nb] holding the bridge's history products unless ``forms_products``).
         Returns (status, U, vals); with OK, ``self.x`` holds the solution."""
         s = self.solver
         cM, cC, cK = coefficients
-        st, U, vals = _coupled_step(*self._head, cM, cC, cK, skip_k, self.fleet.voff, hK, hC,
-                                    hM, out, P, wload, self.n, s._ainv_flat, s._ainv_off, s._nv,
-                                    s._rv_off, s._scratch, s.pos, s.G, *self._factor_args)
+        args = (*self._head, cM, cC, cK, skip_k, self.fleet.voff, hK, hC, hM, out, P, wload,
+                self.n, s._ainv_flat, s._ainv_off, s._nv, s._rv_off, s._scratch, s.pos, s.G,
+                *self._factor_args)
+        if self.overlap:
+            threads = numba.get_num_threads()
+            if threads > 2:      # two tasks: more threads would only wait at the barrier
+                numba.set_num_threads(2)
+            try:
+                st, U, vals = _coupled_step_overlap(*args, *self._work, *self._products)
+            finally:
+                if threads > 2:
+                    numba.set_num_threads(threads)
+            flags = self._work[-1]
+            if flags[0] == OK and flags[1] == OK:
+                self.overlapped += 1
+        else:
+            st, U, vals = _coupled_step(*args)
         self.fleet.vals = vals
         if st == OK:
             s.timers.steps += 1

@@ -29,9 +29,9 @@ __all__ = ["sources_digest", "cache_allowed", "CALLERS"]
 
 #: Modules whose kernels call other files' kernels, each with the modules it calls into.
 CALLERS = {
-    "vbgen.runtime.fused": ("vbgen.runtime.fleet", "vbgen.runtime.lanes",
-                            "vbgen.runtime.roughness", "vbgen.runtime.solvers",
-                            "vbgen.runtime.sparse_lu"),
+    "vbgen.runtime.fused": ("vbgen.runtime.fleet", "vbgen.runtime.integrators",
+                            "vbgen.runtime.lanes", "vbgen.runtime.roughness",
+                            "vbgen.runtime.solvers", "vbgen.runtime.sparse_lu"),
 }
 
 _RECORD = re.compile(r'^DEPENDENCIES_SHA256 = "([0-9a-f]*)"$', re.M)
