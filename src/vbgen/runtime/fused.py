@@ -45,7 +45,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "38a874155310b80d23f9ff67c172bc9febed3ee076cbf00f6e0cc4698c5b07eb"
+DEPENDENCIES_SHA256 = "674844a400238adc8bfc62a0802963e5008564e47f037c1c0af61f2ab041ac2c"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
