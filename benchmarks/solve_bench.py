@@ -153,13 +153,19 @@ def measure(sc_dict, base, n_ref, n_fast):
     P = rhs * 1e3
 
     def alone_time(factor, n):
+        # the right-hand side, the forward half and x in reused buffers, as the coupled
+        # step keeps its own (fresh 80 kB arrays per step cost page faults in some heap
+        # states, which would slow this loop and flatter the ratio)
+        rb, c, x = np.empty(br.ndof), np.empty(br.ndof), np.empty(br.ndof)
         walls = []
         for steps in (max(n // 3, 1), n):
             st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
             t0 = time.perf_counter()
             for _ in range(steps):
                 hM, hC, _ = integ.history(st)
-                x = factor.solve(P + products(hM, hC))
+                products(hM, hC, out=rb)
+                rb += P
+                factor.solve(rb, out=x, work=c)
                 st = integ.update(st, x)
             walls.append(time.perf_counter() - t0)
         return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)

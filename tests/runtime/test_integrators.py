@@ -408,4 +408,7 @@ def test_history_products_equal_scipys_csr_products():
     assert np.array_equal(I.HistoryProducts(M, C)(hM, hC), M @ hM[:n] + C @ hC[:n])
     assert np.array_equal(I.HistoryProducts(M)(hM), M @ hM[:n])
     assert np.array_equal(I.HistoryProducts(M, C, K)(hM, hC), M @ hM[:n] + C @ hC[:n])
+    out = np.full(n, np.nan)
+    assert I.HistoryProducts(M, C, K)(hM, hC, hK, out=out) is out
+    assert np.array_equal(out, ref)
     assert I.HistoryProducts.usable(M, None, K) and not I.HistoryProducts.usable(M.toarray())

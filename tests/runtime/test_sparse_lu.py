@@ -27,7 +27,14 @@ def test_whole_solve_matches_dense(kind):
     assert F.symmetric_mode == (kind == "spd") == is_symmetric(A)
     b = rng.normal(size=A.shape[0])
     x_dense = np.linalg.solve(A.toarray(), b)
-    assert np.allclose(F.solve(b), x_dense, rtol=0, atol=1e-12 * np.abs(x_dense).max())
+    x = F.solve(b)
+    assert np.allclose(x, x_dense, rtol=0, atol=1e-12 * np.abs(x_dense).max())
+    # into given buffers: the same digits, the result in ``out``, b untouched
+    out, work, b0 = np.full(A.shape[0], np.nan), np.full(A.shape[0], np.nan), b.copy()
+    assert F.solve(b, out=out, work=work) is out
+    assert np.array_equal(out, x) and np.array_equal(b, b0)
+    # the factors' indices are unsigned 32-bit (no wraparound test in the compiled loops)
+    assert F._L[1].dtype == F._U[1].dtype == np.uint32
 
 
 @pytest.mark.parametrize("kind", ["spd", "nonsymmetric"])

@@ -45,7 +45,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "674844a400238adc8bfc62a0802963e5008564e47f037c1c0af61f2ab041ac2c"
+DEPENDENCIES_SHA256 = "9f1bb3e282760da1efb3ca2ff9c706b2a33b37f1ad825e8cd9f858e0c2a28fdb"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

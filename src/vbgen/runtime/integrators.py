@@ -413,13 +413,15 @@ class HistoryProducts:
         """True when every matrix given is scipy.sparse (dense ones keep numpy's product)."""
         return all(A is None or scipy.sparse.issparse(A) for A in mats)
 
-    def __call__(self, hM, hC=None, hK=None) -> np.ndarray:
-        """The sum of the products (length n); a product whose vector is None is left out."""
+    def __call__(self, hM, hC=None, hK=None, out=None) -> np.ndarray:
+        """The sum of the products (length n; a new array, or ``out``); a product whose vector
+        is None is left out."""
         (Mp, Mi, Mx), (Cp, Ci, Cx), (Kp, Ki, Kx) = self._mats
         useC = self._use[0] and hC is not None
         useK = self._use[1] and hK is not None
         z = hM
-        out = np.empty(self.n)
+        if out is None:
+            out = np.empty(self.n)
         _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC if useC else z, Kp, Ki, Kx,
                           hK if useK else z, useC, useK, out)
         return out
@@ -466,7 +468,8 @@ class _Factor:
     """Factorise once, solve many times (dense LU or sparse SuperLU)."""
 
     def __init__(self, A):
-        if scipy.sparse.issparse(A):
+        self.sparse = scipy.sparse.issparse(A)
+        if self.sparse:
             # the same factorisation and compiled solves as the coupled fast solver, so a
             # bridge-alone run and a coupled run are timed on equal terms
             from .sparse_lu import SparseLU
@@ -587,24 +590,28 @@ def integrate(M, C=None, K=None, P=None, u0=None, v0=None, dt: float = None,
     A = np.empty_like(U)
     t_out[0], U[0], V[0], A[0] = state.t, u[keep], v[keep], state.a[keep]
 
-    products = None
+    products = bufs = None
     if constant:
         factor = _Factor(integ.effective_matrix(M, C, K))
         if HistoryProducts.usable(M, C, K):
             products = HistoryProducts(M, C, K if integ.needs_hK else None)
+            if factor.sparse:   # the step's right-hand side, forward half and x, reused
+                bufs = (np.empty(n), np.empty(n), np.empty(n))
     # Overflow is detected below and reported with the step; numpy's warnings would only repeat it.
     with np.errstate(over="ignore", invalid="ignore"):
         for step in range(n_steps):
             state = _step(integ, state, step, t0, dt, constant, factor if constant else None,
-                          (M, C, K, load) if constant else at, products)
+                          (M, C, K, load) if constant else at, products, bufs)
             t_out[step + 1] = state.t
             U[step + 1], V[step + 1], A[step + 1] = state.u[keep], state.v[keep], state.a[keep]
     return History(t_out, U, V, A, integ.name, dict(integ.params))
 
 
-def _step(integ, state, step, t0, dt, constant, factor, system, products=None):
+def _step(integ, state, step, t0, dt, constant, factor, system, products=None, bufs=None):
     """One step of :func:`integrate`; ``system`` is (M, C, K, load) or the callable at(t);
-    ``products`` a :class:`HistoryProducts` of the constant matrices, if sparse."""
+    ``products`` a :class:`HistoryProducts` of the constant matrices, if sparse; ``bufs``
+    (right-hand side, forward half, x) reused by the sparse solve instead of new arrays (the
+    integrator's update keeps no reference to x)."""
     # Times from the step index, so that round-off does not accumulate over 10⁴ steps.
     plan = integ.plan(t0 + step * dt)
     hM, hC, hK = integ.history(state)
@@ -617,7 +624,10 @@ def _step(integ, state, step, t0, dt, constant, factor, system, products=None):
             Pt = plan.load_weights[0] * P_eval
         else:
             Pt = sum(w * system(ti)[3] for ti, w in zip(plan.load_times, plan.load_weights))
-    if products is not None:
+    if products is not None and bufs is not None:
+        rhs = products(hM, hC, hK if integ.needs_hK else None, out=bufs[0])
+        rhs += Pt
+    elif products is not None:
         rhs = Pt + products(hM, hC, hK if integ.needs_hK else None)
     else:
         rhs = Pt + Mt @ hM
@@ -625,7 +635,9 @@ def _step(integ, state, step, t0, dt, constant, factor, system, products=None):
             rhs = rhs + Ct @ hC
         if integ.needs_hK:
             rhs = rhs + Kt @ hK
-    if constant:
+    if constant and bufs is not None:
+        x = factor.solve(rhs, out=bufs[2], work=bufs[1])
+    elif constant:
         x = factor.solve(rhs)
     else:
         x = _default_solve(integ.effective_matrix(Mt, Ct, Kt), rhs)

@@ -108,25 +108,28 @@ class SparseLU:
         self._z = np.zeros(n)
 
     # -- whole solves ---------------------------------------------------------------------------
-    def solve(self, b: np.ndarray) -> np.ndarray:
-        """x = A⁻¹ b (b of shape (n,))."""
-        c = self.forward(b)
-        return self.back(c)
+    def solve(self, b: np.ndarray, out: np.ndarray | None = None,
+              work: np.ndarray | None = None) -> np.ndarray:
+        """x = A⁻¹ b (b of shape (n,)); into ``out`` if given, with ``work`` (n,) for the
+        forward half (a loop that solves every step reuses both instead of allocating)."""
+        c = self.forward(b, work)
+        return self.back(c, out)
 
     def solve_many(self, B: np.ndarray) -> np.ndarray:
         """A⁻¹ B for a block of right-hand sides (n, k), through SuperLU's blocked solve."""
         return self.superlu.solve(np.asarray(B, dtype=float))
 
-    def forward(self, b: np.ndarray) -> np.ndarray:
-        """c = L⁻¹ Pr b (a new array, in the permuted order)."""
-        c = np.empty(self.n)
+    def forward(self, b: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """c = L⁻¹ Pr b (in the permuted order; a new array, or ``out``)."""
+        c = np.empty(self.n) if out is None else out
         _forward_full(self._L[0], self._L[1], self._L[2], self.perm_r,
                       np.ascontiguousarray(b, dtype=float), c)
         return c
 
-    def back(self, c: np.ndarray) -> np.ndarray:
-        """x = Pc U⁻¹ c (a new array in the original order; ``c`` is overwritten)."""
-        x = np.empty(self.n)
+    def back(self, c: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
+        """x = Pc U⁻¹ c (in the original order; a new array, or ``out``; ``c`` is
+        overwritten)."""
+        x = np.empty(self.n) if out is None else out
         _back_full(self._U[0], self._U[1], self._U[2], self._diag, self.perm_c, c, x)
         return x
 
