@@ -271,6 +271,38 @@ def test_compiled_kinematics_equal_the_python_path(n_trucks, rough, monkeypatch)
     assert np.abs(A[:, nb:] - B[:, nb:]).max() <= 1e-8 * np.abs(B[:, nb:]).max()
 
 
+@pytest.mark.parametrize("record", [True, False])
+def test_the_overlapped_step_looks_the_kinematics_ahead(record, monkeypatch):
+    """The overlapped step computes the next step's kinematics beside its back substitution:
+    the fleet then finds them in slot 0 and makes no slot-0 call of its own after the first
+    step, and the run equals the stage-by-stage one to round-off."""
+    monkeypatch.setattr(fused, "_overlap_default", lambda lu: True)
+    calls = []
+    compiled = fused.FleetKinematics.__call__
+
+    def counted(self, t, k):
+        calls.append(k)
+        return compiled(self, t, k)
+
+    monkeypatch.setattr(fused.FleetKinematics, "__call__", counted)
+    n = 250
+    system, integ = _truck_system(3)
+    rec = []
+    cb = (lambda k, st, F: rec.append(np.concatenate([st.u] + F))) if record else None
+    log = run(system, integ, make_solver("fast"), n, record=cb)
+    k = log.timers["overlapped_steps"]
+    assert k == log.timers["compiled_steps"] == n
+    # slot 0 evaluated from Python only for the first step: every later one was looked ahead
+    assert calls.count(0) == 1
+    if record:
+        system2, _ = _truck_system(3)
+        rec2 = []
+        run(system2, integ, make_solver("fast"), n, compiled_step=False,
+            record=lambda k, st, F: rec2.append(np.concatenate([st.u] + F)))
+        A, B = np.array(rec), np.array(rec2)
+        assert np.abs(A - B).max() <= 1e-12 * np.abs(B).max()
+
+
 def test_compiled_kinematics_leave_errors_to_the_python_path():
     """A contact beyond the roughness profile: the compiled call refuses, and the error is the
     Python path's, naming the fix."""

@@ -646,7 +646,8 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     time is in ``solve``, their number in ``compiled_steps``). On a large bridge that call runs
     the bridge's part of the step (its history products M·hM + C·hC, whose time is then in
     ``solve`` too, and its substitutions) and the vehicles' part on two threads
-    (``overlapped_steps`` counts those steps).
+    (``overlapped_steps`` counts those steps), and the next step's contact kinematics beside
+    its back substitution (their time is then in ``solve`` as well).
     ``compiled_step=False`` takes the same work stage by stage (the solver's own timers then
     split it; the results agree to round-off).
     """
@@ -732,9 +733,12 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
                     rb += Kb @ hK[:nb]
             out[:nb] = rb
         c1 = time.perf_counter()
+        # the next step's plan depends on time alone; the overlapped step uses its t_eval to
+        # look the fleet's kinematics ahead
+        next_plan = integ.plan(t0 + (step + 1) * integ.dt)
         if fused is not None:
             x, ok, whole = _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver,
-                                       nb)
+                                       nb, next_plan.t_eval if step + 1 < n_steps else None)
             c3 = time.perf_counter()
             t_blocks += fused.t_stamp
             t_solve += c3 - c1 - fused.t_stamp
@@ -781,7 +785,6 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             _stop_non_finite(log, step, state.t, integ.dt)
             break
         log.steps_done = step + 1
-        next_plan = integ.plan(t0 + (step + 1) * integ.dt)
         if record:
             c5 = time.perf_counter()
             # t_{n+1} for the record and the next step's t_eval in one evaluation
@@ -799,17 +802,18 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     return log
 
 
-def _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver, nb):
+def _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver, nb, t_next=None):
     """A step's blocks and solve through :class:`~vbgen.runtime.fused.CoupledStep`: the
-    stamps, then one compiled call. A touched DOF outside the solver's precomputed G is added
-    to it, and that step is solved by the packed path (``P`` then holds the right-hand side).
-    Returns (x, ok, whole): ok is False when the load or a block is not finite (nothing
-    solved); whole is True when the compiled call solved the step."""
+    stamps, then one compiled call (which may look the kinematics ahead to ``t_next``). A
+    touched DOF outside the solver's precomputed G is added to it, and that step is solved by
+    the packed path (``P`` then holds the right-hand side). Returns (x, ok, whole): ok is
+    False when the load or a block is not finite (nothing solved); whole is True when the
+    compiled call solved the step."""
     f = fused.fleet
     c0 = time.perf_counter()
     f.stamp(plan.t_eval)
     fused.t_stamp = time.perf_counter() - c0
-    status, U, vals = fused(coeffs, skip_k, hK, hC, hM, out, P, plan.load_weights[0])
+    status, U, vals = fused(coeffs, skip_k, hK, hC, hM, out, P, plan.load_weights[0], t_next)
     if status == NON_FINITE:
         return None, False, False
     if status == EXTEND:

@@ -22,9 +22,6 @@ The kernels called here live in other files, so this module records their source
 
 from __future__ import annotations
 
-import ctypes
-import sys
-
 import numpy as np
 import numba
 from numba import njit, prange
@@ -285,13 +282,17 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                           parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
                           nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
                           ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
-                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC,
-                          useK):  # pragma: no cover - compiled
+                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next,
+                          kin):  # pragma: no cover - compiled
     """:func:`_coupled_step` with the bridge's and the vehicles' parts on two threads.
 
     With ``products`` the bridge's history products M·hM + C·hC (+ K·hK) are formed here, in
     the bridge's part (:class:`~vbgen.runtime.integrators.HistoryProducts`' kernel, CSR arrays
-    Mp … Kx); otherwise the caller has put them in out[:nb].
+    Mp … Kx); otherwise the caller has put them in out[:nb]. With ``kin`` (the
+    :class:`FleetKinematics` arguments; None for none) the next step's contact kinematics at
+    ``t_next`` go into the fleet's slot 0 beside the back substitution (nothing reads that slot
+    after the vehicles' part): flags[2] = 0 then, else the kinematics' refusal code, or −1 when
+    they did not run.
 
     The touched DOFs U follow from the contact kinematics alone (``_fleet_dofs``), so the
     reach is known before either part starts. Any step off the common path — no vehicle on
@@ -302,6 +303,7 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     """
     flags[0] = -1                # stays so unless both parts run (``CoupledStep.overlapped``)
     flags[1] = -1
+    flags[2] = -1
     Uf0, _, _ = _fleet_dofs(coff, dofs_e)
     U2, _ = _first_unique(Uf0, where)
     mU = U2.shape[0]
@@ -350,15 +352,34 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     w = _lf_times(Lf, wk)
     for a in range(mU):
         w[a] -= ws_rB[a]
-    nr = nreach[0]
-    _forward_sparse(Lp, Li, Lx, pr, c, reach[:nr], U2, w, z)
-    xb = x[:nb]
-    _back_full(Up, Ui, Ux, diag, pc, c, xb)
-    tD = sec[0]
-    tB = sec[1]
-    x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, vals[tD + tB: tD + 2 * tB],
-                           ws_rv, xb)
+    _two_tail(Lp, Li, Lx, pr, c, reach[:nreach[0]], U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv,
+              ainv_off, nv, rv_off, vidx, m_sz, U, vals[sec[0] + sec[1]: sec[0] + 2 * sec[1]],
+              ws_rv, t_next, kin, flags)
     return OK, U, vals
+
+
+@njit(cache=_CACHE)
+def _lookahead(t_next, kin):  # pragma: no cover - compiled
+    """The fleet's kinematics at t_next into slot 0 (:func:`_fleet_kinematics`), or −1 when
+    ``kin`` is None (numba prunes the call for a None argument)."""
+    if kin is None:
+        return -1
+    return _fleet_kinematics(t_next, 0, *kin)
+
+
+@njit(parallel=True, cache=_CACHE)
+def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv, ainv_off, nv,
+              rv_off, vidx, m_sz, U, Cs, rv, t_next, kin, flags):  # pragma: no cover - compiled
+    """The overlapped step's remainder — c ← c − L⁻¹ Pr E_U w over the reach, x_b by the whole
+    back substitution, the vehicles' back substitution — beside the next step's kinematics."""
+    for t in prange(2):
+        if t == 0:
+            _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
+            xb = x[:nb]
+            _back_full(Up, Ui, Ux, diag, pc, c, xb)
+            x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
+        else:
+            flags[2] = _lookahead(t_next, kin)
 
 
 @njit(cache=_CACHE)
@@ -468,31 +489,6 @@ class FleetKinematics:
 #: measured slower with it).
 OVERLAP_MIN_NNZ = 50_000
 
-_MALLOC_SET = [False]
-
-
-def _keep_freed_memory() -> None:
-    """Raise glibc's malloc trim and mmap thresholds, once per process (Linux with glibc).
-
-    Once a process has a second thread (numba's, for the overlapped step), glibc's handing
-    freed memory back to the system after every step made the next step's arrays fault their
-    pages in again, with the cost of a multi-threaded process: on the 10 000-DOF grillage a
-    whole solve that allocates its two vectors went from 0.32 to 0.54 ms, and stayed so.
-    Keeping freed memory (up to 128 MiB) in the heap, and arrays under 32 MiB off mmap, keeps
-    the steps as cheap as in a single-threaded process. Elsewhere this does nothing."""
-    if _MALLOC_SET[0] or not sys.platform.startswith("linux"):
-        return
-    _MALLOC_SET[0] = True
-    try:
-        libc = ctypes.CDLL("libc.so.6")
-        mallopt = libc.mallopt
-    except (OSError, AttributeError):   # not glibc
-        return
-    M_TRIM_THRESHOLD, M_MMAP_THRESHOLD = -1, -3
-    mallopt(M_TRIM_THRESHOLD, 128 * 2**20)
-    mallopt(M_MMAP_THRESHOLD, 32 * 2**20)
-
-
 def _overlap_default(lu) -> bool:
     """Whether :class:`CoupledStep` overlaps by default: a bridge whose factors have at least
     :data:`OVERLAP_MIN_NNZ` non-zeros, and numba allowed two threads (read from its
@@ -520,8 +516,10 @@ class CoupledStep:
             overlap = _overlap_default(lu)
         self.overlap = bool(overlap)
         self.overlapped = 0      # steps whose two parts ran side by side
-        if self.overlap:
-            _keep_freed_memory()
+        # two tasks: more threads would only wait at the barrier (read once: the call that
+        # reads it starts numba's threads, and costs ~10 µs)
+        self._threads = numba.get_num_threads() if self.overlap else 1
+        self._kin = fleet.kinematics._head if fleet.kinematics is not None else None
         self.x = np.zeros(size)
         self.out = np.zeros(size)       # the step's M·hM + C·hC (+ K·hK) and load, reused
         self.P = np.zeros(size)
@@ -552,7 +550,7 @@ class CoupledStep:
                       np.empty(cap_vals), np.empty(cap_u * cap_k), np.empty(cap_k * cap_u),
                       np.empty(cap_k * cap_k), np.empty(cap_k, np.int64), np.empty(cap_u),
                       np.empty(cap_u), np.empty(int(nvs.sum())), np.empty(3 * nveh, np.int64),
-                      np.zeros(4, np.int64), np.zeros(2, np.int64))
+                      np.zeros(4, np.int64), np.full(3, -1, np.int64))
         # the bridge's history products (a HistoryProducts) formed in the bridge's part of the
         # overlapped step; without them the caller forms them (``forms_products``)
         self.forms_products = self.overlap and products is not None
@@ -570,9 +568,11 @@ class CoupledStep:
         return (isinstance(solver, FastSolver) and solver.mode == "partial"
                 and len(fleets) == 1 and fleets[0].index == list(range(nveh)))
 
-    def __call__(self, coefficients, skip_k, hK, hC, hM, out, P, wload):
+    def __call__(self, coefficients, skip_k, hK, hC, hM, out, P, wload, t_next=None):
         """The coupled-only work of one step (blocks at the fleet's slot 0, already stamped;
-        out[:nb] holding the bridge's history products unless ``forms_products``).
+        out[:nb] holding the bridge's history products unless ``forms_products``). With
+        ``t_next`` (the next step's evaluation time) an overlapped step also computes the
+        fleet's kinematics there (:meth:`Fleet.evaluate` then finds them in slot 0).
         Returns (status, U, vals); with OK, ``self.x`` holds the solution."""
         s = self.solver
         cM, cC, cK = coefficients
@@ -580,17 +580,21 @@ class CoupledStep:
                 self.n, s._ainv_flat, s._ainv_off, s._nv, s._rv_off, s._scratch, s.pos, s.G,
                 *self._factor_args)
         if self.overlap:
-            threads = numba.get_num_threads()
-            if threads > 2:      # two tasks: more threads would only wait at the barrier
+            threads = self._threads
+            if threads > 2:
                 numba.set_num_threads(2)
+            kin = self._kin if t_next is not None else None
             try:
-                st, U, vals = _coupled_step_overlap(*args, *self._work, *self._products)
+                st, U, vals = _coupled_step_overlap(*args, *self._work, *self._products,
+                                                    0.0 if t_next is None else float(t_next), kin)
             finally:
                 if threads > 2:
                     numba.set_num_threads(threads)
             flags = self._work[-1]
             if flags[0] == OK and flags[1] == OK:
                 self.overlapped += 1
+            if flags[2] == 0:
+                self.fleet.tag[0] = t_next
         else:
             st, U, vals = _coupled_step(*args)
         self.fleet.vals = vals
