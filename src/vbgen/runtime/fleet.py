@@ -167,7 +167,20 @@ def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
 def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
                 pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff,
                 hK, hC, hM, out, P):  # pragma: no cover - compiled
-    """Every vehicle's blocks after its stamp, in one call (calls no generated kernel).
+    """Every vehicle's blocks after its stamp (:func:`_fleet_step_at` on the touched DOFs of
+    :func:`_fleet_dofs`)."""
+    U, mstart, kc = _fleet_dofs(coff, dofs_e)
+    return _fleet_step_at(U, mstart, kc, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb,
+                          cbv, kbv, cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch,
+                          meta, sec, cM, cC, cK, skip_k, voff, hK, hC, hM, out, P)
+
+
+@njit(cache=True)
+def _fleet_step_at(U, mstart, kc, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv,
+                   cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                   cK, skip_k, voff, hK, hC, hM, out, P):  # pragma: no cover - compiled
+    """Every vehicle's blocks after its stamp, in one call (calls no generated kernel), on
+    the touched DOFs (U, mstart, kc) of :func:`_fleet_dofs` for these kinematics.
 
     Per vehicle i (contacts coff[i]:coff[i+1], stamp outputs at its pair offsets): the unique
     bridge DOFs U (sorted), the local M, C, K, Cbv, Kbv, Cvb, Kvb, pb, L as _local_blocks
@@ -185,7 +198,6 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
     """
     nveh = coff.shape[0] - 1
     w = dofs_e.shape[1]
-    U, mstart, kc = _fleet_dofs(coff, dofs_e)
     tD = 0
     tB = 0
     tL = 0

@@ -42,7 +42,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.runtime.jitdeps --write``.
-DEPENDENCIES_SHA256 = "9f1bb3e282760da1efb3ca2ff9c706b2a33b37f1ad825e8cd9f858e0c2a28fdb"
+DEPENDENCIES_SHA256 = "7ca958657f3c8b64fb7fed0664b8d03e1a207b7facad2082184dd5a54b356939"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -754,13 +754,26 @@ def _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compi
     """(I + Qf G_UU Lf, G_UU gathered) for the Woodbury correction, using the block structure:
     contact column c of Lf and row c of Qf are non-zero only on their vehicle's DOFs
     (``loc``). G is column-major; the gathered copy is Gu[a, q] = G[U_q, U_a]."""
-    mU = Lf.shape[0]
-    K = Lf.shape[1]
-    Gu = np.empty((mU, mU))               # G_UU gathered once
+    Gu = np.empty((p.shape[0], p.shape[0]))
+    _gather_G(G, p, Gu)
+    return _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc), Gu
+
+
+@njit(cache=True)
+def _gather_G(G, p, Gu):  # pragma: no cover - compiled
+    """Gu[a, q] = G[p_q, p_a]: G_UU gathered once from the column-major G."""
+    mU = p.shape[0]
     for a in range(mU):
         ga = p[a]
         for q in range(mU):
             Gu[a, q] = G[p[q], ga]
+
+
+@njit(cache=True)
+def _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compiled
+    """I + Qf G_UU Lf from the gathered Gu (:func:`_gather_G`)."""
+    mU = Lf.shape[0]
+    K = Lf.shape[1]
     HT = np.zeros((K, mU))                # (G_UU Lf)ᵀ, rows contiguous
     for r in range(mU):
         for c in range(K):
@@ -786,7 +799,7 @@ def _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compi
         A[col: col + k, :] += Qv @ Hv
         at += m
         col += k
-    return A, Gu
+    return A
 
 
 @njit(cache=True)
