@@ -289,11 +289,21 @@ def test_the_overlapped_step_looks_the_kinematics_ahead(record, monkeypatch):
     system, integ = _truck_system(3)
     rec = []
     cb = (lambda k, st, F: rec.append(np.concatenate([st.u] + F))) if record else None
+    steps = []
+    build = fused.CoupledStep.__init__
+
+    def kept(self, *a, **kw):
+        build(self, *a, **kw)
+        steps.append(self)
+
+    monkeypatch.setattr(fused.CoupledStep, "__init__", kept)
     log = run(system, integ, make_solver("fast"), n, record=cb)
     k = log.timers["overlapped_steps"]
     assert k == log.timers["compiled_steps"] == n
-    # slot 0 evaluated from Python only for the first step: every later one was looked ahead
+    # slot 0 evaluated from Python only for the first step: every later one was looked ahead,
+    # and found its touched DOFs and G_UU prepared
     assert calls.count(0) == 1
+    assert steps[0].prepared == n - 1
     if record:
         system2, _ = _truck_system(3)
         rec2 = []

@@ -813,7 +813,8 @@ def _fused_step(fused, plan, coeffs, skip_k, hK, hC, hM, out, P, solver, nb, t_n
     c0 = time.perf_counter()
     f.stamp(plan.t_eval)
     fused.t_stamp = time.perf_counter() - c0
-    status, U, vals = fused(coeffs, skip_k, hK, hC, hM, out, P, plan.load_weights[0], t_next)
+    status, U, vals = fused(coeffs, skip_k, hK, hC, hM, out, P, plan.load_weights[0], t_next,
+                            plan.t_eval)
     if status == NON_FINITE:
         return None, False, False
     if status == EXTEND:

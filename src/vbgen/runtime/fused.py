@@ -28,13 +28,13 @@ from numba import njit, prange
 
 from vbgen.runtime import jitdeps
 from vbgen.runtime.fleet import (_finite, _fleet_dofs, _fleet_fill, _fleet_positions,
-                                 _fleet_step)
+                                 _fleet_step, _fleet_step_at)
 from vbgen.runtime.integrators import _history_products
 from vbgen.runtime.lanes import _shape_kernel
 from vbgen.runtime.roughness import _hermite5_eval
-from vbgen.runtime.solvers import (FastSolver, _first_unique, _lf_times, _lowrank_system,
-                                   _lu_factor, _lu_solve, _vehicle_back, _woodbury_lowrank,
-                                   _woodbury_rhs, _woodbury_system)
+from vbgen.runtime.solvers import (FastSolver, _first_unique, _gather_G, _lf_times,
+                                   _lowrank_system, _lu_factor, _lu_solve, _vehicle_back,
+                                   _woodbury_lowrank, _woodbury_matrix, _woodbury_rhs)
 from vbgen.runtime.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
 
@@ -169,15 +169,17 @@ def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
                   pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
                   voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, G, U2,
                   pU, outv, Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB,
-                  ws_rB, ws_rv, ws_i, sizes):  # pragma: no cover - compiled
+                  ws_rB, ws_rv, ws_i, sizes, Uf0, mstart0, kc0, have_gu,
+                  pre_Gu):  # pragma: no cover - compiled
     """The vehicles' part: ``_fleet_step`` into the zeroed buffers ``outv``/``Pv``, their
     right-hand side r_v, the touched DOFs' load r_B (minus the condensed B A_vv⁻¹ r_v), the
     low-rank system, I + Qf G_UU Lf in LU factors and G_UU r_B, all into the ``ws_*``
-    workspaces (their sizes in ``sizes``). Leaves outv, Pv and sbv zero. Returns OK, or
-    NON_FINITE / a zero pivot (2) for the caller's serial path to handle."""
-    U, vals = _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
-                          kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
-                          cK, skip_k, voff, hK, hC, hM, outv, Pv)
+    workspaces (their sizes in ``sizes``). (Uf0, mstart0, kc0) are ``_fleet_dofs`` of these
+    kinematics; with ``have_gu`` G_UU is already gathered in ``pre_Gu``. Leaves outv, Pv and
+    sbv zero. Returns OK, or NON_FINITE / a zero pivot (2) for the caller's serial path."""
+    U, vals = _fleet_step_at(Uf0, mstart0, kc0, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb,
+                             kbb, cbv, kbv, cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc,
+                             scratch, meta, sec, cM, cC, cK, skip_k, voff, hK, hC, hM, outv, Pv)
     nveh = meta.shape[0]
     nvt = rv_off[nveh]
     rv = ws_rv[:nvt]
@@ -225,7 +227,12 @@ def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     for a in range(mU):
         rB[a] = sbv[U2[a]]
         sbv[U2[a]] = 0.0
-    A, Gu = _woodbury_system(G, pU, Lf, Qf, m_sz, keff, lc)
+    if have_gu:                  # gathered beside the last step's back substitution
+        Gu = pre_Gu[:mU * mU].reshape((mU, mU))
+    else:
+        Gu = np.empty((mU, mU))
+        _gather_G(G, pU, Gu)
+    A = _woodbury_matrix(Gu, Lf, Qf, m_sz, keff, lc)
     K = A.shape[0]
     gB = ws_gB[:mU]
     gB[:] = 0.0
@@ -257,8 +264,8 @@ def _two_tasks(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, r
                nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k, voff, hK,
                hC, hM, ainv, ainv_off, nv, rv_off, where, G, pU, outv, Pv, sbv, ws_U, ws_lc,
                ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags,
-               products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC,
-               useK):  # pragma: no cover - compiled
+               products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, Uf0, mstart0, kc0,
+               have_gu, pre_Gu):  # pragma: no cover - compiled
     """:func:`_bridge_task` and :func:`_vehicle_task` side by side (one thread each)."""
     for t in prange(2):
         if t == 0:
@@ -271,7 +278,8 @@ def _two_tasks(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, r
                                      scratch, meta, sec, cM, cC, cK, skip_k, voff, hK, hC, hM,
                                      out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, G,
                                      U2, pU, outv, Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
-                                     ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes)
+                                     ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, Uf0,
+                                     mstart0, kc0, have_gu, pre_Gu)
 
 
 @njit(cache=_CACHE)
@@ -282,8 +290,9 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                           parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
                           nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
                           ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
-                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next,
-                          kin):  # pragma: no cover - compiled
+                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next, kin, pre_ok,
+                          pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
+                          pre_Gu):  # pragma: no cover - compiled
     """:func:`_coupled_step` with the bridge's and the vehicles' parts on two threads.
 
     With ``products`` the bridge's history products M·hM + C·hC (+ K·hK) are formed here, in
@@ -292,7 +301,9 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     :class:`FleetKinematics` arguments; None for none) the next step's contact kinematics at
     ``t_next`` go into the fleet's slot 0 beside the back substitution (nothing reads that slot
     after the vehicles' part): flags[2] = 0 then, else the kinematics' refusal code, or −1 when
-    they did not run.
+    they did not run. With them come that step's touched DOFs, their positions in G and G_UU
+    gathered (the ``pre_*`` workspaces, :func:`_prepare_next`); ``pre_ok`` says they belong to
+    this step (the caller knows that the fleet's slot 0 still holds those kinematics).
 
     The touched DOFs U follow from the contact kinematics alone (``_fleet_dofs``), so the
     reach is known before either part starts. Any step off the common path — no vehicle on
@@ -304,15 +315,25 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     flags[0] = -1                # stays so unless both parts run (``CoupledStep.overlapped``)
     flags[1] = -1
     flags[2] = -1
-    Uf0, _, _ = _fleet_dofs(coff, dofs_e)
-    U2, _ = _first_unique(Uf0, where)
-    mU = U2.shape[0]
-    ok = mU > 0
-    pU = np.empty(mU, np.int64)
-    for i in range(mU):
-        pU[i] = pos[U2[i]]
-        if pU[i] < 0:
-            ok = False
+    have_gu = pre_ok and pre_n[1] > 0
+    if have_gu:                  # prepared beside the last step's back substitution
+        Uf0 = pre_Uf[:pre_n[0]]
+        mstart0 = pre_mstart
+        kc0 = pre_kc
+        U2 = pre_U2[:pre_n[1]]
+        pU = pre_pU[:pre_n[1]]
+        mU = U2.shape[0]
+        ok = True
+    else:
+        Uf0, mstart0, kc0 = _fleet_dofs(coff, dofs_e)
+        U2, _ = _first_unique(Uf0, where)
+        mU = U2.shape[0]
+        ok = mU > 0
+        pU = np.empty(mU, np.int64)
+        for i in range(mU):
+            pU[i] = pos[U2[i]]
+            if pU[i] < 0:
+                ok = False
     if ok:
         _update_reach(U2, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach,
                       rows, nreach)
@@ -323,7 +344,7 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                    cK, skip_k, voff, hK, hC, hM, ainv, ainv_off, nv, rv_off, where, G, pU, outv,
                    Pv, sbv, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB,
                    ws_rv, ws_i, sizes, flags, products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx,
-                   useC, useK)
+                   useC, useK, Uf0, mstart0, kc0, have_gu, pre_Gu)
         ok = flags[0] == OK and flags[1] == OK
     elif products:               # the serial step below expects the products in out[:nb]
         _history_products(Mp, Mi, Mx, hM, Cp, Ci, Cx, hC, Kp, Ki, Kx, hK, useC, useK, out[:nb])
@@ -352,9 +373,12 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     w = _lf_times(Lf, wk)
     for a in range(mU):
         w[a] -= ws_rB[a]
+    if have_gu:                  # pre_U2 is rewritten for the next step beside the tail
+        U2 = U2.copy()
     _two_tail(Lp, Li, Lx, pr, c, reach[:nreach[0]], U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv,
               ainv_off, nv, rv_off, vidx, m_sz, U, vals[sec[0] + sec[1]: sec[0] + 2 * sec[1]],
-              ws_rv, t_next, kin, flags)
+              ws_rv, t_next, kin, flags, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart,
+              pre_kc, pre_U2, pre_pU, pre_Gu)
     return OK, U, vals
 
 
@@ -367,11 +391,45 @@ def _lookahead(t_next, kin):  # pragma: no cover - compiled
     return _fleet_kinematics(t_next, 0, *kin)
 
 
+@njit(cache=_CACHE)
+def _prepare_next(t_next, kin, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart, pre_kc,
+                  pre_U2, pre_pU, pre_Gu):  # pragma: no cover - compiled
+    """The next step's kinematics (:func:`_lookahead`) and what follows from them alone: its
+    touched DOFs (``_fleet_dofs``, ``_first_unique``), their positions in G and G_UU gathered,
+    into the ``pre_*`` workspaces; pre_n = (their counts), with pre_n[1] ≤ 0 when there is
+    nothing to prepare (no vehicle on the deck, a DOF outside G). Returns the kinematics'
+    status."""
+    pre_n[1] = -1
+    st = _lookahead(t_next, kin)
+    if st != 0:
+        return st
+    Uf, mstart, kc = _fleet_dofs(coff, dofs_e)
+    U2, _ = _first_unique(Uf, where)
+    mU = U2.shape[0]
+    if mU == 0:
+        return st
+    for i in range(mU):
+        if pos[U2[i]] < 0:
+            return st
+        pre_pU[i] = pos[U2[i]]
+        pre_U2[i] = U2[i]
+    pre_Uf[:Uf.shape[0]] = Uf
+    pre_mstart[:] = mstart
+    pre_kc[:] = kc
+    _gather_G(G, pre_pU[:mU], pre_Gu[:mU * mU].reshape((mU, mU)))
+    pre_n[0] = Uf.shape[0]
+    pre_n[1] = mU
+    return st
+
+
 @njit(parallel=True, cache=_CACHE)
 def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv, ainv_off, nv,
-              rv_off, vidx, m_sz, U, Cs, rv, t_next, kin, flags):  # pragma: no cover - compiled
+              rv_off, vidx, m_sz, U, Cs, rv, t_next, kin, flags, coff, dofs_e, where, pos, G,
+              pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
+              pre_Gu):  # pragma: no cover - compiled
     """The overlapped step's remainder — c ← c − L⁻¹ Pr E_U w over the reach, x_b by the whole
-    back substitution, the vehicles' back substitution — beside the next step's kinematics."""
+    back substitution, the vehicles' back substitution — beside the next step's kinematics and
+    what follows from them alone (:func:`_prepare_next`)."""
     for t in prange(2):
         if t == 0:
             _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
@@ -379,7 +437,8 @@ def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ai
             _back_full(Up, Ui, Ux, diag, pc, c, xb)
             x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
         else:
-            flags[2] = _lookahead(t_next, kin)
+            flags[2] = _prepare_next(t_next, kin, coff, dofs_e, where, pos, G, pre_n, pre_Uf,
+                                     pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)
 
 
 @njit(cache=_CACHE)
@@ -551,6 +610,13 @@ class CoupledStep:
                       np.empty(cap_k * cap_k), np.empty(cap_k, np.int64), np.empty(cap_u),
                       np.empty(cap_u), np.empty(int(nvs.sum())), np.empty(3 * nveh, np.int64),
                       np.zeros(4, np.int64), np.full(3, -1, np.int64))
+        # the next step's touched DOFs and G_UU, prepared beside the back substitution
+        self._pre = (np.zeros(2, np.int64), np.empty(cap_u, np.int64),
+                     np.empty(nveh + 1, np.int64), np.empty(nveh, np.int64),
+                     np.empty(cap_u, np.int64), np.empty(cap_u, np.int64),
+                     np.empty(cap_u * cap_u))
+        self._pre_t = None       # the evaluation time they were prepared for
+        self.prepared = 0        # steps that found them prepared
         # the bridge's history products (a HistoryProducts) formed in the bridge's part of the
         # overlapped step; without them the caller forms them (``forms_products``)
         self.forms_products = self.overlap and products is not None
@@ -568,11 +634,13 @@ class CoupledStep:
         return (isinstance(solver, FastSolver) and solver.mode == "partial"
                 and len(fleets) == 1 and fleets[0].index == list(range(nveh)))
 
-    def __call__(self, coefficients, skip_k, hK, hC, hM, out, P, wload, t_next=None):
-        """The coupled-only work of one step (blocks at the fleet's slot 0, already stamped;
-        out[:nb] holding the bridge's history products unless ``forms_products``). With
-        ``t_next`` (the next step's evaluation time) an overlapped step also computes the
-        fleet's kinematics there (:meth:`Fleet.evaluate` then finds them in slot 0).
+    def __call__(self, coefficients, skip_k, hK, hC, hM, out, P, wload, t_next=None,
+                 t_eval=None):
+        """The coupled-only work of one step at ``t_eval`` (blocks at the fleet's slot 0,
+        already stamped; out[:nb] holding the bridge's history products unless
+        ``forms_products``). With ``t_next`` (the next step's evaluation time) an overlapped
+        step also computes the fleet's kinematics there (:meth:`Fleet.evaluate` then finds
+        them in slot 0) and what follows from them alone.
         Returns (status, U, vals); with OK, ``self.x`` holds the solution."""
         s = self.solver
         cM, cC, cK = coefficients
@@ -584,17 +652,24 @@ class CoupledStep:
             if threads > 2:
                 numba.set_num_threads(2)
             kin = self._kin if t_next is not None else None
+            # what the last step prepared holds while slot 0 still has its kinematics
+            pre_ok = (self._pre_t is not None and t_eval == self._pre_t
+                      and self.fleet.tag[0] == t_eval)
+            self.prepared += pre_ok
             try:
                 st, U, vals = _coupled_step_overlap(*args, *self._work, *self._products,
-                                                    0.0 if t_next is None else float(t_next), kin)
+                                                    0.0 if t_next is None else float(t_next), kin,
+                                                    pre_ok, *self._pre)
             finally:
                 if threads > 2:
                     numba.set_num_threads(threads)
             flags = self._work[-1]
             if flags[0] == OK and flags[1] == OK:
                 self.overlapped += 1
+            self._pre_t = None
             if flags[2] == 0:
                 self.fleet.tag[0] = t_next
+                self._pre_t = t_next
         else:
             st, U, vals = _coupled_step(*args)
         self.fleet.vals = vals
