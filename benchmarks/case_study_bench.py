@@ -139,7 +139,8 @@ def main(argv=None) -> int:
     if tim.get("compiled_steps"):
         inside = (f"one compiled call per step for {tim['compiled_steps']} of the steps: the "
                   "vehicles' effective blocks, the condensation, the solve pair and the exact "
-                  "correction")
+                  f"correction; {tim.get('overlapped_steps', 0)} of them with the bridge's and "
+                  "the vehicles' parts on two threads")
     else:
         inside = (f"triangular solves {tim['solver']['solve']:.2f}, partial solves "
                   f"{tim['solver'].get('partial', 0.0):.2f}, Woodbury and vehicles "
