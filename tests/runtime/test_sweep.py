@@ -335,17 +335,6 @@ def client():
         yield c
 
 
-def _numba_threads():
-    import numba
-    return numba.config.NUMBA_NUM_THREADS
-
-
-def test_workers_of_the_local_cluster_run_numba_on_one_thread(client):
-    """One core per worker process: the coupled step must not start a second numba thread
-    there (vbgen.runtime.fused overlaps only when numba may use two)."""
-    assert set(client.run(_numba_threads).values()) == {1}
-
-
 def test_small_sweep_matches_direct_runs(tmp_path, client):
     path = _write_sweep(tmp_path, """
 scenario: scenario.yaml

@@ -863,13 +863,8 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, *,
     # worker-saturation 1.0: a worker holds only the run it executes. With Dask's default
     # (1.1, so two runs on a one-thread worker) a run queued on a worker that another run
     # crashes is counted as a suspect too, and could be reported as KilledWorker unfairly.
-    # one numba thread per worker process as well: a large bridge's coupled step would
-    # otherwise run on two threads in every one-core worker (vbgen.runtime.fused)
-    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
-    environ["NUMBA_NUM_THREADS"] = 1
     with dask.config.set({"distributed.scheduler.allowed-failures": int(allowed_failures),
-                          "distributed.scheduler.worker-saturation": 1.0,
-                          "distributed.nanny.pre-spawn-environ": environ}):
+                          "distributed.scheduler.worker-saturation": 1.0}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=":0", silence_logs=logging.CRITICAL)
     client = Client(cluster, set_as_default=False)
