@@ -335,6 +335,29 @@ def client():
         yield c
 
 
+class _Probe:
+    """A run result that says whether the coupled step may overlap where it ran."""
+
+    def __init__(self):
+        from vbgen.runtime import fused
+        self.summary = {"overlap_allowed": fused.OVERLAP_ALLOWED}
+        self.dataset = None
+
+
+def _probe_run(scenario, base_dir):
+    return _Probe()
+
+
+def test_runs_on_workers_keep_the_coupled_step_on_one_thread(client):
+    """One scenario per core on the cluster: there the coupled step must not overlap on a
+    second thread; in this process (a synchronous sweep) it still may."""
+    from vbgen.runtime import fused
+    out = client.submit(sw.execute_run, _probe_run, {}, ".", pure=False).result()
+    assert out["summary"]["overlap_allowed"] is False
+    assert sw.execute_run(_probe_run, {}, ".")["summary"]["overlap_allowed"] is True
+    assert fused.OVERLAP_ALLOWED
+
+
 def test_small_sweep_matches_direct_runs(tmp_path, client):
     path = _write_sweep(tmp_path, """
 scenario: scenario.yaml

@@ -548,11 +548,17 @@ class FleetKinematics:
 #: measured slower with it).
 OVERLAP_MIN_NNZ = 50_000
 
+#: False keeps every coupled step on one thread: ``vbgen sweep`` sets it on its Dask workers,
+#: where the cluster already runs one scenario per core.
+OVERLAP_ALLOWED = True
+
+
 def _overlap_default(lu) -> bool:
-    """Whether :class:`CoupledStep` overlaps by default: a bridge whose factors have at least
-    :data:`OVERLAP_MIN_NNZ` non-zeros, and numba allowed two threads (read from its
-    configuration, which starts no thread)."""
-    return lu.nnz >= OVERLAP_MIN_NNZ and numba.config.NUMBA_NUM_THREADS >= 2
+    """Whether :class:`CoupledStep` overlaps by default: allowed (:data:`OVERLAP_ALLOWED`), a
+    bridge whose factors have at least :data:`OVERLAP_MIN_NNZ` non-zeros, and numba allowed
+    two threads (read from its configuration, which starts no thread)."""
+    return (OVERLAP_ALLOWED and lu.nnz >= OVERLAP_MIN_NNZ
+            and numba.config.NUMBA_NUM_THREADS >= 2)
 
 
 class CoupledStep:

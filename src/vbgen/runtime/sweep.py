@@ -657,6 +657,20 @@ def _comfort_of(dataset: Any, points: tuple[ComfortPoint, ...]) -> dict[str, dic
     return out
 
 
+def _one_thread_on_workers() -> None:
+    """On a Dask worker, keep each coupled step on one thread (``fused.OVERLAP_ALLOWED``):
+    the cluster runs one scenario per core already, and a second thread per run would only
+    compete with the other workers. Elsewhere (a synchronous sweep in this process) nothing
+    changes."""
+    try:
+        from distributed import get_worker
+        get_worker()
+    except (ImportError, ValueError):
+        return
+    from vbgen.runtime import fused
+    fused.OVERLAP_ALLOWED = False
+
+
 def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
                 comfort_points: tuple[ComfortPoint, ...] = ()) -> dict:
     """Run one scenario and return what the client stores: summary, NetCDF bytes, extracts.
@@ -667,6 +681,7 @@ def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
     """
     import warnings
 
+    _one_thread_on_workers()
     t0 = time.perf_counter()
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
