@@ -290,16 +290,16 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                           parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
                           nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
                           ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
-                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next, kin, pre_ok,
-                          pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
+                          Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next, kin, look,
+                          pre_ok, pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
                           pre_Gu):  # pragma: no cover - compiled
     """:func:`_coupled_step` with the bridge's and the vehicles' parts on two threads.
 
     With ``products`` the bridge's history products M·hM + C·hC (+ K·hK) are formed here, in
     the bridge's part (:class:`~vbgen.runtime.integrators.HistoryProducts`' kernel, CSR arrays
     Mp … Kx); otherwise the caller has put them in out[:nb]. With ``kin`` (the
-    :class:`FleetKinematics` arguments; None for none) the next step's contact kinematics at
-    ``t_next`` go into the fleet's slot 0 beside the back substitution (nothing reads that slot
+    :class:`FleetKinematics` arguments; None for none) and ``look`` the next step's contact
+    kinematics at ``t_next`` go into the fleet's slot 0 beside the back substitution (nothing reads that slot
     after the vehicles' part): flags[2] = 0 then, else the kinematics' refusal code, or −1 when
     they did not run. With them come that step's touched DOFs, their positions in G and G_UU
     gathered (the ``pre_*`` workspaces, :func:`_prepare_next`); ``pre_ok`` says they belong to
@@ -377,30 +377,33 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
         U2 = U2.copy()
     _two_tail(Lp, Li, Lx, pr, c, reach[:nreach[0]], U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv,
               ainv_off, nv, rv_off, vidx, m_sz, U, vals[sec[0] + sec[1]: sec[0] + 2 * sec[1]],
-              ws_rv, t_next, kin, flags, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart,
-              pre_kc, pre_U2, pre_pU, pre_Gu)
+              ws_rv, t_next, kin, look, flags, coff, dofs_e, where, pos, G, pre_n, pre_Uf,
+              pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)
     return OK, U, vals
 
 
 @njit(cache=_CACHE)
-def _lookahead(t_next, kin):  # pragma: no cover - compiled
+def _lookahead(t_next, kin, look):  # pragma: no cover - compiled
     """The fleet's kinematics at t_next into slot 0 (:func:`_fleet_kinematics`), or −1 when
-    ``kin`` is None (numba prunes the call for a None argument)."""
+    ``kin`` is None (numba prunes the call for a None argument) or ``look`` is False (the last
+    step: a flag, not a None ``kin``, so that step needs no second compilation)."""
     if kin is None:
+        return -1
+    if not look:
         return -1
     return _fleet_kinematics(t_next, 0, *kin)
 
 
 @njit(cache=_CACHE)
-def _prepare_next(t_next, kin, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart, pre_kc,
-                  pre_U2, pre_pU, pre_Gu):  # pragma: no cover - compiled
+def _prepare_next(t_next, kin, look, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart,
+                  pre_kc, pre_U2, pre_pU, pre_Gu):  # pragma: no cover - compiled
     """The next step's kinematics (:func:`_lookahead`) and what follows from them alone: its
     touched DOFs (``_fleet_dofs``, ``_first_unique``), their positions in G and G_UU gathered,
     into the ``pre_*`` workspaces; pre_n = (their counts), with pre_n[1] ≤ 0 when there is
     nothing to prepare (no vehicle on the deck, a DOF outside G). Returns the kinematics'
     status."""
     pre_n[1] = -1
-    st = _lookahead(t_next, kin)
+    st = _lookahead(t_next, kin, look)
     if st != 0:
         return st
     Uf, mstart, kc = _fleet_dofs(coff, dofs_e)
@@ -424,8 +427,8 @@ def _prepare_next(t_next, kin, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_m
 
 @njit(parallel=True, cache=_CACHE)
 def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ainv, ainv_off, nv,
-              rv_off, vidx, m_sz, U, Cs, rv, t_next, kin, flags, coff, dofs_e, where, pos, G,
-              pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
+              rv_off, vidx, m_sz, U, Cs, rv, t_next, kin, look, flags, coff, dofs_e, where, pos,
+              G, pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
               pre_Gu):  # pragma: no cover - compiled
     """The overlapped step's remainder — c ← c − L⁻¹ Pr E_U w over the reach, x_b by the whole
     back substitution, the vehicles' back substitution — beside the next step's kinematics and
@@ -437,8 +440,8 @@ def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ai
             _back_full(Up, Ui, Ux, diag, pc, c, xb)
             x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
         else:
-            flags[2] = _prepare_next(t_next, kin, coff, dofs_e, where, pos, G, pre_n, pre_Uf,
-                                     pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)
+            flags[2] = _prepare_next(t_next, kin, look, coff, dofs_e, where, pos, G, pre_n,
+                                     pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)
 
 
 @njit(cache=_CACHE)
@@ -657,7 +660,7 @@ class CoupledStep:
             threads = self._threads
             if threads > 2:
                 numba.set_num_threads(2)
-            kin = self._kin if t_next is not None else None
+            kin, look = self._kin, t_next is not None
             # what the last step prepared holds while slot 0 still has its kinematics
             pre_ok = (self._pre_t is not None and t_eval == self._pre_t
                       and self.fleet.tag[0] == t_eval)
@@ -665,7 +668,7 @@ class CoupledStep:
             try:
                 st, U, vals = _coupled_step_overlap(*args, *self._work, *self._products,
                                                     0.0 if t_next is None else float(t_next), kin,
-                                                    pre_ok, *self._pre)
+                                                    look, pre_ok, *self._pre)
             finally:
                 if threads > 2:
                     numba.set_num_threads(threads)
