@@ -51,6 +51,20 @@ OK, NON_FINITE, EXTEND = 0, 1, 2
 
 
 @njit(cache=_CACHE)
+def _active_vehicles(meta, vidx, m_sz, k_sz):  # pragma: no cover - compiled
+    """The vehicles on the deck (meta[i, 0] > 0, as ``_fleet_step`` writes it): their index,
+    touched DOFs and contacts into the first entries of vidx, m_sz, k_sz; returns how many."""
+    a = 0
+    for i in range(meta.shape[0]):
+        if meta[i, 0] > 0:
+            vidx[a] = i
+            m_sz[a] = meta[i, 0]
+            k_sz[a] = meta[i, 1]
+            a += 1
+    return a
+
+
+@njit(cache=_CACHE)
 def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
                   pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
                   voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, pos,
@@ -83,20 +97,11 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
             return EXTEND, U, vals
     # the packed blocks (PackedBlocks' layout) straight from the fleet's vals
     nveh = meta.shape[0]
-    nact = 0
-    for i in range(nveh):
-        if meta[i, 0] > 0:
-            nact += 1
-    vidx = np.empty(nact, np.int64)
-    m_sz = np.empty(nact, np.int64)
-    k_sz = np.empty(nact, np.int64)
-    a = 0
-    for i in range(nveh):
-        if meta[i, 0] > 0:
-            vidx[a] = i
-            m_sz[a] = meta[i, 0]
-            k_sz[a] = meta[i, 1]
-            a += 1
+    vidx = np.empty(nveh, np.int64)
+    m_sz = np.empty(nveh, np.int64)
+    k_sz = np.empty(nveh, np.int64)
+    nact = _active_vehicles(meta, vidx, m_sz, k_sz)
+    vidx, m_sz, k_sz = vidx[:nact], m_sz[:nact], k_sz[:nact]
     tD = sec[0]
     tB = sec[1]
     Ds = vals[:tD]
@@ -203,20 +208,11 @@ def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
         for a in range(mU):
             sbv[U2[a]] = 0.0
         return NON_FINITE
-    nact = 0
-    for i in range(nveh):
-        if meta[i, 0] > 0:
-            nact += 1
+    k_sz = np.empty(nveh, np.int64)
+    nact = _active_vehicles(meta, ws_i[0:nveh], ws_i[nveh: 2 * nveh], k_sz)
     vidx = ws_i[0:nact]
     m_sz = ws_i[nveh: nveh + nact]
-    k_sz = np.empty(nact, np.int64)
-    a = 0
-    for i in range(nveh):
-        if meta[i, 0] > 0:
-            vidx[a] = i
-            m_sz[a] = meta[i, 0]
-            k_sz[a] = meta[i, 1]
-            a += 1
+    k_sz = k_sz[:nact]
     tD = sec[0]
     tB = sec[1]
     _, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
