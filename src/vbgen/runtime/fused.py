@@ -10,11 +10,17 @@ more than the arithmetic. :class:`CoupledStep` makes them one call of :func:`_co
 which runs the *same* kernels in the same order on the same data (so it gives the numbers of
 the packed path, ``FastSolver.solve_packed``, which the tests compare it with).
 
+On a large bridge (:data:`OVERLAP_MIN_NNZ`) :func:`_coupled_step_overlap` takes the step
+instead: the bridge's part (its history products M·hM + C·hC, the forward substitution, y_U)
+and the vehicles' part (blocks, condensation, the Woodbury matrix and its LU) on two threads,
+exact by linearity, then the correction and the back substitution beside the next step's
+kinematics (docs/architecture.md, "Coupled step and linear solvers").
+
 What is called from Python instead, and why: the generated ``stamp_many`` kernels (a cached
 kernel here must not call a generated module's kernel: STYLE.md's cache trap), the integrator's
-history and update and the bridge products M·hM + C·hC (the work a bridge-alone step does too,
-left identical to it), and the rare cases: a DOF outside the precomputed G (it is extended, then the step takes
-the packed path), and a non-finite load or block (the run stops).
+history and update (the work a bridge-alone step does too, left identical to it; on a small
+bridge the bridge products as well), and the rare cases: a DOF outside the precomputed G (it is
+extended, then the step takes the packed path), and a non-finite load or block (the run stops).
 
 The kernels called here live in other files, so this module records their sources' digest
 (:mod:`vbgen.runtime.jitdeps`): with a stale digest it compiles without numba's cache.
