@@ -17,7 +17,7 @@ import pytest
 SRC = Path(__file__).resolve().parents[1] / "src" / "vbgen"
 
 #: Rooms (subpackages of vbgen) and the rooms and third-party packages each must never import.
-#: Top-level modules (errors, yamlio, expr, atomic, paths, cli) are the shared ground floor.
+#: Top-level modules (errors, yamlio, expr, atomic, paths, limits, validate, cli) are the shared ground floor.
 NEVER = {
     "vehicle": {"bridge", "road", "coupled", "solve", "study", "verify", "commands"},
     "bridge": {"vehicle", "road", "coupled", "solve", "study", "verify", "commands", "sympy",

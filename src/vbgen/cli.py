@@ -37,6 +37,9 @@ def build_parser() -> argparse.ArgumentParser:
         cmd = sub.add_parser(name, help=doc, description=module.__doc__,
                              formatter_class=argparse.RawDescriptionHelpFormatter)
         module.add_arguments(cmd)
+        cmd.add_argument("--lift-limits", action="store_true",
+                         help="run on purpose beyond the size limits that guard against a "
+                              "typo in a size, a time or a range (docs/reliability.md)")
         cmd.set_defaults(_run=module.run)
     return parser
 
@@ -48,6 +51,9 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "_run", None):
         parser.print_help()
         return 2
+    if getattr(args, "lift_limits", False):
+        from . import limits
+        limits.lift()
     try:
         return int(args._run(args) or 0)
     except InputError as exc:
