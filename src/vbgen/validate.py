@@ -9,7 +9,8 @@ line and the key path, and says how to fix it. The checks here are the ones ever
   whole, with a default when it is absent;
 * :func:`vector`: a list of n numbers;
 * :func:`boolean`: ``true`` or ``false`` and nothing else (the text ``'no'`` or ``'false'``
-  is not a boolean: Python would read it as true).
+  is not a boolean: Python would read it as true);
+* :func:`label`: a name that becomes part of a key of the results (a vehicle, an output).
 
 They take the mapping :class:`~vbgen.yamlio.Node` and a list of
 :class:`~vbgen.errors.Problem` to append to (a :class:`~vbgen.errors.ProblemCollector`'s
@@ -19,12 +20,17 @@ They take the mapping :class:`~vbgen.yamlio.Node` and a list of
 from __future__ import annotations
 
 import math
+import re
 from typing import Any, Iterable
 
 from .errors import Problem
 from .yamlio import Node
 
-__all__ = ["unknown_keys", "number", "vector", "boolean", "is_number"]
+__all__ = ["unknown_keys", "number", "vector", "boolean", "is_number", "label"]
+
+#: A name in the results: letters, digits, ``_``, ``-`` and ``+`` (``.`` and ``/`` join the
+#: parts of a summary key, e.g. ``mid.acceleration`` or ``truck1/wheel``).
+_LABEL = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_+\-]{0,63}\Z")
 
 
 def is_number(value: Any) -> bool:
@@ -102,3 +108,23 @@ def boolean(node: Node | None, key: str, problems: list[Problem], *, default: bo
                                      key=key))
         return default
     return bool(child.value)
+
+
+def label(node: Node | None, key: str, default: str, problems: list[Problem]) -> str:
+    """The name at ``node[key]`` (``default`` when absent): a text of letters, digits, ``_``,
+    ``-`` or ``+``, at most 64 long. An integer is taken as its digits. Anything else (a list,
+    a boolean, a ``.`` or ``/``, which join the parts of a result's key, spaces) is a problem,
+    and ``default``."""
+    child = node.get(key) if node is not None else None
+    if child is None:
+        return default
+    v = child.value
+    if isinstance(v, int) and not isinstance(v, bool):
+        v = str(v)
+    if not isinstance(v, str) or not _LABEL.match(v):
+        problems.append(node.problem(
+            f"'{key}' must be a name of letters, digits, '_', '-' or '+' (at most 64), got {v!r}",
+            f"write {key}: {default} (no '.', '/' or spaces: they join the parts of the keys "
+            "of summary.json)", key=key))
+        return default
+    return v

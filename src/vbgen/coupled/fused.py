@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "0c44ec475f022a2ec20a3a9963e356dcddaba62e7e7a1c9ec17d3e7fa36a24dc"
+DEPENDENCIES_SHA256 = "79e36dc079edebfa31147775e609cb3a8e5dbb3961761efe71180049f3c0a4d3"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

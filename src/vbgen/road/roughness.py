@@ -193,6 +193,7 @@ def parse_roughness(node: Node) -> RoughnessSpec:
     kw["where"] = (node.file, node.key_line("length") if node.has("length") else node.line,
                    node.child_path("length"))
     spec = RoughnessSpec(**kw)
+    _check_size(node, spec, problems)
     if not problems and spec.psd != "smooth":
         _check_band_fits_grid(node, spec, problems)
     if problems:
@@ -271,6 +272,21 @@ def _parse_power_law(node: Node, psd: str, problems: list[Problem], kw: dict[str
             value = _positive(node, key, problems)
             if value is not None:
                 kw[key] = value
+
+
+def _check_size(node: Node, spec: RoughnessSpec, problems: list[Problem]) -> None:
+    """The grid a profile is made on (points × oversample, and points × average_of
+    realisations) within :mod:`vbgen.limits`, before any of it is allocated."""
+    from .. import limits
+    key = "points" if node.has("points") else ""
+    where = dict(file=node.file, line=node.key_line("points") if key else node.line,
+                 key=node.child_path("points") if key else node.path)
+    for factor, name in ((spec.oversample, "oversample"), (spec.average_of, "average_of")):
+        problem = limits.exceeded("points", spec.points * factor,
+                                  what=f"points {spec.points} × {name} {factor}", **where)
+        if problem is not None:
+            problems.append(problem)
+            return
 
 
 def _parse_grid(node: Node, problems: list[Problem], kw: dict[str, Any]) -> None:

@@ -29,7 +29,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import InputError, Problem
-from ..validate import boolean, is_number, number, unknown_keys, vector
+from ..validate import boolean, is_number, label, number, unknown_keys, vector
 from ..yamlio import Node, load_yaml
 from ..coupled.coupling import SpeedLaw, Vehicle
 
@@ -219,7 +219,12 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     if solver is not None:
         solver_name = solver
     end = _end_section(root, problems)
-    bridge_modes = int(root.value.get("bridge_modes", 3)) if root.has("bridge_modes") else 3
+    bridge_modes = number(root, "bridge_modes", problems, integer=True, nonneg=True, default=3,
+                          unit="the number of bridge modes the time step must resolve")
+    if root.has("description") and not isinstance(root.value["description"], (str, type(None))):
+        problems.append(root.problem("'description' must be a text",
+                                     "write description: \"what this run is for\"",
+                                     key="description"))
     onode = _outputs_node(root, problems)
     if problems:
         raise InputError(problems)
@@ -234,6 +239,7 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     freqs, bridge_f = _frequencies(vehicles, bridge, bridge_modes)
     integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
     t_end = _end_time(end, vehicles, root)
+    _check_steps(t_end, dt, vehicles, root, inode)
     n_steps = max(int(math.ceil(t_end / dt - 1e-9)), 1)
     _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
     bridge_outputs, point_outputs, vehicle_outputs = [], [], []
@@ -243,6 +249,9 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                        vehicle_outputs, problems)
         contact_forces = boolean(onode, "contact_forces", problems, default=True)
     static_run = boolean(root, "static_run", problems, default=True) if root.is_map() else True
+    if onode is not None and not problems:
+        problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
+                                              vehicle_outputs, vehicles, contact_forces))
     if problems:
         raise InputError(problems)
     desc = root.value.get("description", "") if root.is_map() else ""
@@ -323,6 +332,12 @@ def _vehicles_section(root: Node, base: Path, lanes: dict, have_bridge: bool,
         problems.append((vnode or root).problem("no vehicles", "add vehicles: [{vehicle: car.yaml, "
                                                 "lane: lane1, start: 0.0, speed: 20.0}]"))
         return []
+    from .. import limits
+    too_many = limits.exceeded("vehicles", len(vnode.value), file=vnode.file, line=vnode.line,
+                               key=vnode.path)
+    if too_many is not None:
+        problems.append(too_many)
+        return []
     specs, names = [], set()
     for k, item in enumerate(vnode.elements()):
         spec = _parse_vehicle(item, k, base, lanes, have_bridge, problems)
@@ -366,10 +381,15 @@ def _solver_section(root: Node, problems) -> tuple[str, dict]:
     if isinstance(snode.value, str):
         solver_name = snode.value
     elif snode.is_map():
-        solver_name = str(snode.value.get("name", "fast"))
-        if snode.has("modes"):
-            solver_options["n_modes"] = int(snode.value["modes"])
-    if solver_name not in SOLVER_NAMES:
+        unknown_keys(snode, {"name", "modes"}, problems, "solver")
+        solver_name = snode.value.get("name", "fast")
+        modes = number(snode, "modes", problems, integer=True, positive=True,
+                       unit="the number of bridge modes of the modal solver")
+        if modes is not None:
+            solver_options["n_modes"] = modes
+    else:
+        solver_name = snode.value
+    if not isinstance(solver_name, str) or solver_name not in SOLVER_NAMES:
         problems.append(snode.problem(f"unknown solver {solver_name!r}",
                                       f"use one of {', '.join(SOLVER_NAMES)}"))
     return solver_name, solver_options
@@ -557,6 +577,23 @@ def _end_time(end: dict, vehicles: list, root: Node) -> float:
     return t_end + end.get("tail", 0.0)
 
 
+def _check_steps(t_end: float, dt: float, vehicles: list, root: Node, inode: Node | None) -> None:
+    """The number of steps and of recorded values (steps × the vehicles' DOFs and contacts,
+    the outputs come later and are few) within :mod:`vbgen.limits`, before any allocation."""
+    from .. import limits
+    steps = t_end / dt
+    enode = root.get("end") or root
+    where = dict(file=root.file, line=enode.line, key=enode.path)
+    what = f"t_end = {t_end:g} s at dt = {dt:g} s"
+    problem = limits.exceeded("steps", steps, what=what, **where)
+    if problem is None:
+        width = sum(3 * v.nv + v.nc for v in vehicles) + 4
+        problem = limits.exceeded("history_values", steps * width, what=f"{what}, {width} "
+                                  "recorded columns", **where)
+    if problem is not None:
+        raise InputError(problem)
+
+
 def _check_runs_stay_on_lane(vehicles: list, roughness, n_steps: int, dt: float, t_end: float,
                              root: Node) -> None:
     """Every contact must stay on its lane and on the roughness profile for the whole run
@@ -587,8 +624,9 @@ def _damping_override(node: Node | None, bridge, problems) -> None:
         f, z = node.value.get("frequencies"), node.value.get("ratios")
         ok = all(isinstance(x, list) and len(x) == 2 and all(is_number(v) and v > 0 for v in x)
                  for x in (f, z))
-        if not ok:
-            problems.append(node.problem("frequencies and ratios must be two positive numbers each",
+        if not ok or f[0] == f[1] or max(z) >= 1:
+            problems.append(node.problem("frequencies must be two different positive numbers "
+                                         "(Hz) and ratios two numbers in (0, 1)",
                                          "write frequencies: [4.0, 40.0], ratios: [0.02, 0.02]"))
             return
         bridge.rayleigh(frequencies=tuple(f), ratios=tuple(z))
@@ -608,11 +646,14 @@ def _parse_vehicle(item: Node, k: int, base: Path, lanes: dict, have_bridge: boo
         return None
     n0 = len(problems)
     unknown_keys(item, VEHICLE_KEYS, problems, "a vehicle")
-    name = str(item.value.get("name", f"vehicle{k + 1}"))
+    name = label(item, "name", f"vehicle{k + 1}", problems)
     module = _vehicle_module(item, base, problems)
     lnode = item.get("lane")
     if lnode is None:
         problems.append(item.problem("no lane", "add lane: <a lane name of the bridge file>"))
+    elif not isinstance(lnode.value, (str, int)) or isinstance(lnode.value, bool):
+        problems.append(lnode.problem(f"'lane' must be a lane name, got {lnode.value!r}",
+                                      "write lane: <a lane name of the bridge file>"))
     elif have_bridge and str(lnode.value) not in lanes:
         problems.append(lnode.problem(f"no lane {lnode.value!r} in the bridge file",
                                       f"use one of: {', '.join(lanes) or '(the bridge has no lanes:)'}"))
@@ -624,6 +665,8 @@ def _parse_vehicle(item: Node, k: int, base: Path, lanes: dict, have_bridge: boo
     speed = _vehicle_speed(item, problems)
     direction = _vehicle_direction(item, problems)
     params = _vehicle_parameters(item, module, problems)
+    if len(problems) == n0 and module is not None and len(module.PARAM_DEFAULTS):
+        problems.extend(_physical_problems(item, base, module, params, name))
     if len(problems) > n0 or module is None:
         return None
     return {"name": name, "module": module, "lane": str(lnode.value), "start": start,
@@ -685,6 +728,23 @@ def _imported_module(mnode: Node, ynode: Node | None, base: Path, problems):
                 f"{ynode.value}", f"recompile it (vbgen compile {ynode.value}) or drop "
                 "'module' to compile the file on demand"))
     return module
+
+
+def _physical_problems(item: Node, base: Path, module, params: dict, name: str) -> list:
+    """The vehicle at the scenario's parameters must be physical: the vehicle file's own checks
+    with the overrides (when the entry gives the file), then the assembled matrices
+    (:mod:`vbgen.study.vehicle_checks`)."""
+    from .vehicle_checks import file_problems, matrix_problems
+    pnode = item.get("parameters") or item
+    ynode = item.get("vehicle")
+    if params and ynode is not None and (base / str(ynode.value)).is_file():
+        found = file_problems(base / str(ynode.value), params, pnode)
+        if found:
+            return found
+    p = np.array(module.PARAM_DEFAULTS, dtype=float)
+    for key, value in params.items():
+        p[list(module.PARAM_NAMES).index(key)] = value
+    return matrix_problems(module, p, pnode, name)
 
 
 def _vehicle_speed(item: Node, problems) -> SpeedLaw | None:
@@ -762,6 +822,10 @@ _DIRS = ("ux", "uy", "uz", "rx", "ry", "rz")
 
 def _node_row(bridge, node: Node, key: str, problems):
     value = node.value.get(key)
+    if not isinstance(value, (str, int)) or isinstance(value, bool):
+        problems.append(node.problem(f"'{key}' must be a node id, got {value!r}",
+                                     "give a node id of the bridge file", key=key))
+        return None
     try:
         return bridge.node_index(value)
     except KeyError:
@@ -802,6 +866,41 @@ def _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs
             point_outputs.append(out)
 
 
+def summary_keys(bridge_outputs, point_outputs, vehicle_outputs, vehicles,
+                 contact_forces: bool) -> list[tuple[str, str]]:
+    """(key, the output it belongs to) of every entry a run writes into summary.json's
+    ``outputs`` (study/simulate.py writes exactly these keys)."""
+    keys = []
+    for o in bridge_outputs:
+        keys += [(k, f"bridge output {o.name!r}")
+                 for k in (o.name, f"{o.name}.acceleration", f"{o.name}.static")]
+    for _, _, lab in vehicle_outputs:
+        keys += [(k, f"vehicle output {lab!r}") for k in (lab, f"{lab}.acceleration")]
+    for p in point_outputs:
+        keys += [(k, f"body point {p.name!r}") for k in (p.name, f"{p.name}.acceleration")]
+    if contact_forces:
+        keys += [(f"{v.name}/{c}", f"the contact force of {v.name!r}") for v in vehicles
+                 for c in v.contact_names]
+    return keys
+
+
+def _summary_key_problems(onode: Node, bridge_outputs, point_outputs, vehicle_outputs, vehicles,
+                          contact_forces: bool) -> list[Problem]:
+    """Two outputs whose entries in summary.json would have the same key (one would overwrite
+    the other): a problem for each collision."""
+    owner: dict[str, str] = {}
+    out = []
+    for key, who in summary_keys(bridge_outputs, point_outputs, vehicle_outputs, vehicles,
+                                 contact_forces):
+        if key in owner and owner[key] != who:
+            out.append(onode.problem(f"{who} and {owner[key]} both write {key!r} in "
+                                     "summary.json", "give the outputs different names"))
+        elif key in owner:
+            out.append(onode.problem(f"{who} is asked for twice", "list each output once"))
+        owner.setdefault(key, who)
+    return out
+
+
 def _bridge_output(item: Node, k: int, bridge, T, lanes: dict, add, problems) -> None:
     """One ``outputs.bridge`` entry: a node's DOF, or the deck under a lane position (the
     lane's shape functions at s and the lateral offset), passed to ``add``."""
@@ -810,9 +909,9 @@ def _bridge_output(item: Node, k: int, bridge, T, lanes: dict, add, problems) ->
                                      "write {name: mid, node: 10, dof: uz}"))
         return
     unknown_keys(item, {"name", "node", "dof", "lane", "s", "offset"}, problems, "a bridge output")
-    name = str(item.value.get("name", f"bridge{k + 1}"))
+    name = label(item, "name", f"bridge{k + 1}", problems)
     if item.has("node"):
-        dof = str(item.value.get("dof", "uz"))
+        dof = item.value.get("dof", "uz")
         if dof not in _DIRS:
             problems.append(item.problem(f"unknown dof {dof!r}", f"use one of {', '.join(_DIRS)}",
                                          key="dof"))
@@ -835,8 +934,8 @@ def _lane_output(item: Node, name: str, bridge, lanes: dict, add, problems) -> N
     """A bridge output at ``s`` along a lane (``offset`` from its line): the deck's vertical
     displacement there, through the lane's shape functions."""
     import scipy.sparse as sp
-    lname = str(item.value["lane"])
-    if lname not in lanes:
+    lname = item.value["lane"]
+    if not isinstance(lname, str) or lname not in lanes:
         problems.append(item.problem(f"no lane {lname!r}", f"use one of {', '.join(lanes)}",
                                      key="lane"))
         return
@@ -865,7 +964,7 @@ def _section_point(item: Node, bridge, T, add, problems) -> None:
         problems.append(item.problem("a section point needs name and node, or north and south",
                                      "write {name: A, north: N60, south: S60}"))
         return
-    name = str(item.value["name"])
+    name = label(item, "name", "point", problems)
     if item.has("node"):
         row = _node_row(bridge, item, "node", problems)
         if row is not None:
@@ -898,8 +997,8 @@ def _vehicle_output(item: Node, vehicles: list, by_name: dict, problems) -> list
         problems.append(item.problem("a vehicle output needs name (the vehicle) and dof",
                                      "write {name: truck1, dof: tractor.z}"))
         return []
-    vname = str(item.value["name"])
-    if vname not in by_name:
+    vname = item.value["name"]
+    if not isinstance(vname, str) or vname not in by_name:
         problems.append(item.problem(f"no vehicle {vname!r}", f"use one of {', '.join(by_name)}",
                                      key="name"))
         return []
@@ -907,7 +1006,13 @@ def _vehicle_output(item: Node, vehicles: list, by_name: dict, problems) -> list
     # every body DOF, the ones constraints eliminate included (q_full = T q)
     every = recorded_dofs(veh)
     dofs = item.value.get("dof")
-    dofs = [dofs] if isinstance(dofs, str) else list(dofs or every)
+    dofs = [dofs] if isinstance(dofs, str) else (every if dofs is None else dofs)
+    if not isinstance(dofs, (list, tuple)) or not all(isinstance(d, str) for d in dofs):
+        problems.append(item.problem(f"'dof' must be a DOF name or a list of them, got "
+                                     f"{item.value.get('dof')!r}",
+                                     f"write dof: {every[0] if every else 'body.z'} or "
+                                     f"dof: [{', '.join(every[:2])}]", key="dof"))
+        return []
     out = []
     for d in dofs:
         if d not in veh.full_dof_names:
@@ -959,7 +1064,7 @@ def _body_point(item: Node, k: int, vehicles, by_name, problems) -> PointOutput 
         return None
     n0 = len(problems)
     unknown_keys(item, BODY_POINT_KEYS, problems, "a body point")
-    name = str(item.value.get("name", f"point{k + 1}"))
+    name = label(item, "name", f"point{k + 1}", problems)
     has_at, has_off = item.has("at"), item.has("offset_from_cg")
     if has_at and has_off:
         problems.append(item.problem(
@@ -974,20 +1079,20 @@ def _body_point(item: Node, k: int, vehicles, by_name, problems) -> PointOutput 
             "vehicle file) or offset_from_cg: [dx, dy, dz] (m, from the body's CG)"))
     key = "at" if has_at else "offset_from_cg"
     point = _triple(item, key, problems) if has_at != has_off else None
-    axis = str(item.value.get("axis", "z"))
-    if axis not in _LEVER:
+    axis = item.value.get("axis", "z")
+    if not isinstance(axis, str) or axis not in _LEVER:
         problems.append(item.problem(f"axis must be x, y or z, got {axis!r}", "write axis: z",
                                      key="axis"))
-    vname = str(item.value["vehicle"])
-    if vname not in by_name:
+    vname = item.value["vehicle"]
+    if not isinstance(vname, str) or vname not in by_name:
         problems.append(item.problem(f"no vehicle {vname!r}", f"use one of {', '.join(by_name)}",
                                      key="vehicle"))
         return None
     veh = vehicles[by_name[vname]]
-    body = str(item.value["body"])
+    body = item.value["body"]
     bodies = (list(veh.body_cg) if veh.body_cg is not None else
               list(dict.fromkeys(d.rsplit(".", 1)[0] for d in veh.full_dof_names if "." in d)))
-    if body not in bodies:
+    if not isinstance(body, str) or body not in bodies:
         problems.append(item.problem(f"vehicle {vname!r} has no body {body!r}",
                                      f"use one of {', '.join(bodies) or '(none)'}", key="body"))
         return None

@@ -220,6 +220,17 @@ class RunSpec:
     run_id: str
 
 
+def _too_many(runs: float, node: Node, problems: ProblemCollector, what: str = "") -> bool:
+    """True (and a problem) if ``runs`` is beyond the sweep-size limit of
+    :mod:`vbgen.limits`; checked before any list of that size is made."""
+    from .. import limits
+    problem = limits.exceeded("runs", runs, file=node.file, line=node.line, key=node.path,
+                              what=what or "values of one axis")
+    if problem is not None:
+        problems.extend([problem])
+    return problem is not None
+
+
 def _axis_values(node: Node, problems: ProblemCollector) -> list[Any] | None:
     """The values of one axis: a list, {start, stop, num} or {start, count[, step]}."""
     if node.is_list():
@@ -243,6 +254,8 @@ def _axis_values(node: Node, problems: ProblemCollector) -> list[Any] | None:
                 problems.add(node.line, node.path, f"num must be an integer >= 1 (got {num})",
                              "give the number of values, e.g. num: 5")
                 return None
+            if _too_many(num, node, problems):
+                return None
             if num == 1:
                 return [spec["start"]]
             step = (spec["stop"] - spec["start"]) / (num - 1)
@@ -252,6 +265,8 @@ def _axis_values(node: Node, problems: ProblemCollector) -> list[Any] | None:
             if not (isinstance(count, int) and count >= 1):
                 problems.add(node.line, node.path, f"count must be an integer >= 1 (got {count})",
                              "give the number of values, e.g. count: 10")
+                return None
+            if _too_many(count, node, problems):
                 return None
             step = spec.get("step", 1)
             return [spec["start"] + i * step for i in range(count)]
@@ -421,6 +436,10 @@ def load_sweep(path: str | Path) -> SweepSpec:
     description = str(desc.value) if desc is not None else ""
     axes = _parse_axes(root, base, base_dir, problems)
     groups = _zip_groups(root, axes, problems)
+    if not problems:
+        n_runs = math.prod(len(axes[g[0]].values) for g in groups if g)
+        _too_many(n_runs, root.get("axes") or root, problems,
+                  what="the product of the axes' lengths")
     comfort: list[ComfortPoint] = []
     cn = root.get("comfort")
     if cn is not None:

@@ -223,17 +223,19 @@ _UNIT_VECTORS: dict[str, Vector] = {
 }
 
 
-def load_vehicle(path: str | Path) -> VehicleSpec:
+def load_vehicle(path: str | Path, overrides: dict[str, float] | None = None) -> VehicleSpec:
     """Read and validate a vehicle file (format: ``docs/vehicle-format.md``).
 
     Raises :class:`~vbgen.errors.InputError` carrying every problem of the file, each naming
     the file, line and key and how to fix it. Nothing in the file is executed.
+    ``overrides`` (parameter name → value) replace the file's values of those (free)
+    parameters for every check, so a scenario's overrides pass the same checks as the file.
     """
     _check_file_name(str(path))
     path = Path(path)
     root = load_yaml(path)
     return _Loader(root, source_path=str(path), source_hash=file_hash(path),
-                   stem=path.stem).spec()
+                   stem=path.stem, overrides=overrides).spec()
 
 
 def load_vehicle_text(text: str, name: str = "<string>") -> VehicleSpec:
@@ -279,8 +281,11 @@ def _describe(value: Any) -> str:
 class _Loader:
     """One pass over one vehicle document, collecting problems as it goes."""
 
-    def __init__(self, root: Node, *, source_path: str, source_hash: str, stem: str):
+    def __init__(self, root: Node, *, source_path: str, source_hash: str, stem: str,
+                 overrides: dict[str, float] | None = None):
         self.root = root
+        #: free parameter name → the value to check with instead of the file's
+        self.overrides = dict(overrides or {})
         self.file = root.file
         self.source_path = source_path
         self.source_hash = source_hash
@@ -564,6 +569,8 @@ class _Loader:
                 continue  # depends on a parameter with a problem: reported there
             child = nodes[name]
             if not expr.free_symbols:
+                if name in self.overrides:
+                    expr = sp.Float(self.overrides[name])
                 value = self.evaluate(expr)
                 if value is None or not math.isfinite(value):
                     self.add(child, f"parameter '{name}' has no finite real value",
