@@ -4,7 +4,11 @@
   pivot that is zero, or tiny against its diagonal entry, triggers a small eigen solve of
   K x = λ·diag(K)·x near 0; the eigenvectors with λ ≈ 0 are the mechanisms, and the DOFs that
   move in them are named in the error (node id and direction), instead of a singular-matrix
-  traceback.
+  traceback. A negative pivot means K is indefinite (by Sylvester's law of inertia the number
+  of negative pivots of the symmetric factorisation is the number of modes with ω² < 0): an
+  unstable model, refused with the DOF of the most negative pivot named.
+* :func:`ldlt_pivots` is that factorisation with the pivots returned per DOF; the Matrix Market
+  import uses it to check that M is positive definite.
 * :func:`modal_analysis` solves K φ = ω² M φ for the lowest N modes by shift-invert ``eigsh``
   about σ = 0, reusing the LU of K that the mechanism check has shown to be regular (or about a
   given σ < 0, for which K − σM is positive definite),
@@ -22,8 +26,8 @@ import scipy.sparse.linalg as spla
 
 from ..errors import InputError
 
-__all__ = ["ModalResult", "check_mechanism", "factorize", "modal_analysis", "classify_modes",
-           "rayleigh_coefficients", "MODE_TYPES"]
+__all__ = ["ModalResult", "check_mechanism", "factorize", "ldlt_pivots", "modal_analysis",
+           "classify_modes", "rayleigh_coefficients", "MODE_TYPES"]
 
 MODE_TYPES = ("vertical", "lateral", "torsional", "longitudinal")
 
@@ -41,32 +45,62 @@ def factorize(A: sp.spmatrix):
                      options={"SymmetricMode": True})
 
 
+def ldlt_pivots(A: sp.spmatrix, order: np.ndarray | None = None):
+    """(LU, pivots) of the symmetric ``A`` factorised by :func:`factorize`.
+
+    ``pivots[i]`` is the diagonal entry of U (the D of A = L D Lᵀ) that belongs to DOF i, with
+    its sign: by Sylvester's law of inertia the signs are those of A's eigenvalues, so A is
+    positive definite iff every pivot is > 0. With the diagonal-pivot threshold 0 SuperLU keeps
+    the symmetric ordering unless a pivot is exactly zero; it then takes an off-diagonal pivot
+    (``perm_r != perm_c``), which never happens for a positive definite A, and the pivots are
+    None. ``(None, None)`` if SuperLU found A exactly singular.
+
+    ``order`` (a permutation, e.g. the ``perm_c`` of K's LU for an M of the same pattern) is
+    used instead of computing a fill-reducing ordering: the minimum-degree ordering is about a
+    third of the factorisation time. The LU returned is then that of the permuted matrix.
+    """
+    try:
+        if order is None:
+            lu = factorize(A)
+        else:
+            q = np.empty_like(order)
+            q[order] = np.arange(len(order))   # q[k]: the DOF at position k
+            lu = spla.splu(sp.csc_matrix(A)[q][:, q].tocsc(), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                           options={"SymmetricMode": True})
+    except RuntimeError:                     # "Factor is exactly singular"
+        return None, None
+    if not np.array_equal(lu.perm_r, lu.perm_c):
+        return lu, None
+    piv = np.asarray(lu.U.diagonal())[lu.perm_c]   # U[k, k] belongs to column i with perm_c[i] = k
+    if order is not None:
+        piv_dof = np.empty_like(piv)
+        piv_dof[q] = piv                    # column k of the permuted matrix is DOF q[k]
+        piv = piv_dof
+    return lu, piv
+
+
 def check_mechanism(model):
-    """Factorise ``model.K``; raise InputError naming the DOFs of any mechanism. Returns the LU."""
+    """Factorise ``model.K``; raise InputError naming the DOFs of any mechanism, or the DOF of the
+    most negative pivot if K is indefinite. Returns the LU."""
     K = model.K
     n = K.shape[0]
     if n == 0:
         raise InputError(model.mechanism_problem([], "every DOF is restrained; nothing can move"))
     diag = np.abs(K.diagonal())
-    lu = None
-    suspicious = False
-    try:
-        lu = factorize(K)
-        piv = np.abs(lu.U.diagonal())
-        orig = np.empty(n, dtype=np.int64)
-        orig[lu.perm_c] = np.arange(n)       # U[j, j] belongs to original column orig[j]
-        ratio = piv / np.where(diag[orig] > 0, diag[orig], 1.0)
-        suspicious = bool(ratio.min() < PIVOT_TRIGGER) or not np.all(np.isfinite(piv))
-    except RuntimeError:                     # "Factor is exactly singular"
-        suspicious = True
-    if not suspicious:
-        return lu
-    labels, count = _mechanism_dofs(K, diag)
-    if count:
-        raise InputError(model.mechanism_problem(
-            labels_to_names(model, labels), f"{count} independent rigid-body/mechanism motion(s)"))
+    lu, piv = ldlt_pivots(K)
+    ratio = None if piv is None else piv / np.where(diag > 0, diag, 1.0)
+    suspicious = ratio is None or not np.all(np.isfinite(ratio)) or bool(np.abs(ratio).min() < PIVOT_TRIGGER)
+    if suspicious:
+        labels, count = _mechanism_dofs(K, diag)
+        if count:
+            raise InputError(model.mechanism_problem(
+                labels_to_names(model, labels), f"{count} independent rigid-body/mechanism motion(s)"))
     if lu is None:  # singular yet no small eigenvalue found: still refuse, naming nothing better
         raise InputError(model.mechanism_problem([], "the stiffness matrix is singular"))
+    if ratio is None or not np.all(np.isfinite(ratio)) or np.any(ratio < 0):
+        # a positive definite K has positive pivots only; the loads of an indefinite one would
+        # be resisted by negative stiffness and a run would grow without bound
+        raise InputError(model.indefinite_problem(ratio, piv))
     return lu
 
 
@@ -87,11 +121,17 @@ def _mechanism_dofs(K: sp.spmatrix, diag: np.ndarray) -> tuple[np.ndarray, int]:
         lam, X = lam[: max(k, 1)], X[:, : max(k, 1)]
     else:
         # shift-invert about a small negative σ: K + 1e-6·D is positive definite
-        _, Y = spla.eigsh(K, k=k, M=sp.diags(d), sigma=-1e-6, which="LM")
+        try:
+            _, Y = spla.eigsh(K, k=k, M=sp.diags(d), sigma=-1e-6, which="LM")
+        except (spla.ArpackError, RuntimeError):
+            # no converged vectors (or K + 1e-6·D singular, K indefinite): name no DOF here;
+            # the caller still refuses a singular or indefinite K from its pivots
+            return np.zeros(0, dtype=np.int64), 0
         # Rayleigh quotients recomputed from the vectors: accurate near 0 whatever the shift
         lam = np.einsum("ij,ij->j", Y, K @ Y) / np.einsum("ij,ij->j", Y, d[:, None] * Y)
         X = Y * np.sqrt(d)[:, None]          # scaled, so translations and rotations compare
-    mech = np.nonzero(lam < MECHANISM_LAMBDA)[0]
+    # |λ| ≈ 0 only: a clearly negative λ is no mechanism but an indefinite K (negative pivots)
+    mech = np.nonzero(np.abs(lam) < MECHANISM_LAMBDA)[0]
     if not len(mech):
         return np.zeros(0, dtype=np.int64), 0
     mags = np.abs(X[:, mech]).max(axis=1)
