@@ -38,13 +38,13 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from ..errors import SimulationError
-from .fleet import Fleet, _all_finite, _contact_forces, _finite
+from .fleet import Fleet, _contact_forces, _finite
 from .fused import EXTEND, NON_FINITE, CoupledStep, FleetKinematics
 from ..solve.integrators import HistoryProducts, State
 from ..solve.solvers import CouplingBlock, LinearSolver
 
 __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog",
-           "MatrixVehicle", "numpy_stamp"]
+           "MatrixVehicle", "numpy_stamp", "divergence_limits", "highest_frequency_bound"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -668,14 +668,19 @@ class RunLog:
 
 def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         record: Callable | None = None, progress: Callable | None = None,
-        warn: Callable | None = None, compiled_step: bool = True) -> RunLog:
+        warn: Callable | None = None, compiled_step: bool = True,
+        size_limit: float | None = None) -> RunLog:
     """Integrate the coupled system ``n_steps`` steps of ``integ.dt`` from t0.
 
     ``solver`` is set up here with the integrator's coefficients (and told the lane DOFs).
     ``record(step, state, forces)`` is called at t0 and after each step with
-    the contact forces of every vehicle (list of (Nc,) arrays). A non-finite state stops the
-    run (``RunLog.complete`` False, the reason names the step and time); results recorded so far
-    stay. A tyre whose total force turns tensile is reported once per episode through
+    the contact forces of every vehicle (list of (Nc,) arrays). The run stops early, with
+    ``RunLog.complete`` False and ``stop_reason`` naming the step and time, on a non-finite
+    state, on a diverging one (:func:`divergence_limits`: a displacement beyond ``size_limit``
+    (m; default the length of the bridge the lanes cross), or a velocity or acceleration that
+    no step of that size can come from), and on KeyboardInterrupt (the reason starts with
+    "interrupted"); the results recorded so far stay (``steps_done`` counts the recorded
+    steps). A tyre whose total force turns tensile is reported once per episode through
     ``warn(message)`` and in ``RunLog.lift_off``.
 
     A step's blocks and solve take one of two paths, both kept. The *reference path* is
@@ -708,11 +713,34 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     plan = integ.plan(t0)
     if record:
         record(0, state, forces_at(state, plan.t_eval))
-    t_rhs = t_update = t_record = 0.0
+    acc = [0.0, 0.0, 0.0]       # the rhs, update and record timers, kept by an interrupt
     t_loop = time.perf_counter()
     loop = _Loop(system, integ, solver, fleets, products, t0, n_steps,
                  compiled_step and plan.load_times == (plan.t_eval,))
+    limits = divergence_limits(system, integ.dt, size_limit)
+    try:
+        _steps(loop, state, plan, log, limits, record, forces_at, progress, acc)
+    except KeyboardInterrupt:
+        # Ctrl-C (or a SIGTERM handler that raises it): a clean, incomplete log, so that the
+        # caller can write what was recorded
+        _stop_interrupted(log, t0, integ.dt)
+    except SystemError as exc:
+        # a signal that lands while numba's compiled code calls back into Python reaches here
+        # as a SystemError whose cause is the KeyboardInterrupt: the same interrupt
+        if not _caused_by_interrupt(exc):
+            raise
+        _stop_interrupted(log, t0, integ.dt)
+    log.timers = loop.timers(time.perf_counter() - t_loop, *acc)
+    return log
+
+
+def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, forces_at,
+           progress, acc: list) -> None:
+    """The time loop of :func:`run` from ``state`` (``plan`` that of its first step): steps,
+    stops (in ``log``) and records; ``acc`` collects the rhs, update and record timers."""
+    integ, t0, n_steps, dt = loop.integ, loop.t0, loop.n_steps, loop.integ.dt
     take_step = loop.reference_step if loop.fused is None else loop.fast_step
+    lu, lv, la = limits
     next_plan = plan
     for step in range(n_steps):
         plan = next_plan
@@ -721,28 +749,27 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         # the bridge's products (c1 after them), the next step's plan, blocks and solve (to c3)
         x, ok, next_plan, c1, c3 = take_step(step, plan, hM, hC, hK)
         if not ok:
-            _stop_non_finite(log, step, t0 + (step + 1) * integ.dt, integ.dt)
-            break
+            _stop_non_finite(log, step, t0 + (step + 1) * dt, dt)
+            return
         state = integ.update(state, x)
-        state = State(t0 + (step + 1) * integ.dt, state.u, state.v, state.a)
+        state = State(t0 + (step + 1) * dt, state.u, state.v, state.a)
         c4 = time.perf_counter()
-        t_rhs += c1 - c0
-        t_update += c4 - c3
-        if not _all_finite(state.u, state.v, state.a):
-            _stop_non_finite(log, step, state.t, integ.dt)
-            break
-        log.steps_done = step + 1
+        acc[0] += c1 - c0
+        acc[1] += c4 - c3
+        # one compiled pass: finite, and no displacement, velocity or acceleration beyond its
+        # limit (a NaN fails every comparison, so this is also the NaN/Inf check)
+        if not _bounded(state.u, state.v, state.a, lu, lv, la):
+            _stop_unbounded(log, step, state, dt, limits, loop.system)
+            return
         if record:
             c5 = time.perf_counter()
             # t_{n+1} for the record and the next step's t_eval in one evaluation
             record(step + 1, state,
                    forces_at(state, next_plan.t_eval if step + 1 < n_steps else None))
-            t_record += time.perf_counter() - c5
+            acc[2] += time.perf_counter() - c5
+        log.steps_done = step + 1      # after the record: an interrupt inside it drops the row
         if progress:
             progress(step + 1, n_steps)
-    t_loop = time.perf_counter() - t_loop
-    log.timers = loop.timers(t_loop, t_rhs, t_update, t_record)
-    return log
 
 
 def _set_up(system: CoupledSystem, integ, solver, t0: float):
@@ -935,10 +962,111 @@ class _Loop:
 
 
 def _stop_non_finite(log: RunLog, step: int, t: float, dt: float) -> None:
+    """Mark the run stopped by a NaN/Inf at step ``step`` + 1 (time t)."""
     log.complete = False
     log.stop_reason = (f"non-finite response (NaN or Inf) at step {step + 1}, "
                        f"t = {t:.6g} s; results up to t = {t - dt:.6g} s "
                        "are kept and marked incomplete")
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """True if a KeyboardInterrupt is in the chain of causes of ``exc``."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return False
+
+
+def _stop_interrupted(log: RunLog, t0: float, dt: float) -> None:
+    """Mark the run interrupted after its last recorded step."""
+    k = log.steps_done
+    log.complete = False
+    log.stop_reason = (f"interrupted (KeyboardInterrupt) after step {k}, t = {t0 + k * dt:.6g} s; "
+                       f"results up to t = {t0 + k * dt:.6g} s are kept and marked incomplete")
+
+
+#: Margins on |v|·Δt and |a|·Δt² against the size limit (see :func:`divergence_limits`).
+VELOCITY_MARGIN, ACCELERATION_MARGIN = 10.0, 100.0
+#: The size limit (m) of a run whose lanes cross no bridge of known length.
+DEFAULT_SIZE_LIMIT = 1000.0
+
+
+def divergence_limits(system: CoupledSystem, dt: float, size_limit: float | None = None
+                      ) -> tuple[float, float, float]:
+    """(|u|, |v|, |a|) limits of a run: beyond any of them the response is diverging.
+
+    L = ``size_limit`` (m), by default the longest bridge part of the vehicles' lanes (at least
+    1 m; :data:`DEFAULT_SIZE_LIMIT` if no lane crosses a bridge of known length): a linear,
+    small-displacement model never deflects by the length of its bridge (nor rotates by L rad),
+    so |u| ≤ L. The velocity and acceleration of every integrator here are differences of
+    displacements over Δt and Δt² (Newmark's a_{n+1} = (u_{n+1} − u_n − Δt v_n)/(βΔt²) − …), so
+    for a bounded response |v|·Δt and |a|·Δt² stay of the order of the displacements; the limits
+    |v| ≤ 10 L/Δt and |a| ≤ 100 L/Δt² leave room for Wilson-θ's overshoot of its first steps and
+    catch a growth that hides in v and a (a DOF without mass, whose u equilibrium fixes).
+    """
+    if size_limit is None:
+        spans = [lane.bridge_end - lane.bridge_start for lane in {id(v.lane): v.lane
+                                                                   for v in system.vehicles}.values()
+                 if getattr(lane, "bridge_start", None) is not None
+                 and getattr(lane, "bridge_end", None) is not None]
+        size_limit = max(max(spans), 1.0) if spans else DEFAULT_SIZE_LIMIT
+    L = float(size_limit)
+    if not L > 0.0:
+        raise ValueError(f"size_limit must be positive, got {size_limit!r}")
+    return L, VELOCITY_MARGIN * L / dt, ACCELERATION_MARGIN * L / (dt * dt)
+
+
+@njit(cache=True)
+def _below(x, lim):  # pragma: no cover - compiled
+    """True when |x_i| ≤ lim for every entry (False for a NaN: it fails the comparison). An
+    integer OR over the entries without a branch, which the compiler vectorises."""
+    bad = np.uint8(0)
+    for i in range(x.shape[0]):
+        bad |= np.uint8(not (abs(x[i]) <= lim))
+    return bad == 0
+
+
+@njit(cache=True)
+def _bounded(u, v, a, lu, lv, la):  # pragma: no cover - compiled
+    """The state check of a step: u, v, a finite and within their limits."""
+    return _below(u, lu) and _below(v, lv) and _below(a, la)
+
+
+def _stop_unbounded(log: RunLog, step: int, state: State, dt: float, limits,
+                    system: CoupledSystem) -> None:
+    """Mark the run stopped at step ``step`` + 1: a NaN/Inf, or the largest excess over the
+    divergence limits, named with its DOF (the slow scan runs once, at the stop)."""
+    vecs = (state.u, state.v, state.a)
+    if not all(np.all(np.isfinite(x)) for x in vecs):
+        _stop_non_finite(log, step, state.t, dt)
+        return
+    ratios = [float(np.max(np.abs(x))) / lim if x.size else 0.0 for x, lim in zip(vecs, limits)]
+    k = int(np.argmax(ratios))
+    x, lim = vecs[k], limits[k]
+    i = int(np.argmax(np.abs(x)))
+    what = ("displacement", "velocity", "acceleration")[k]
+    unit = ("m (rad)", "m/s (rad/s)", "m/s² (rad/s²)")[k]
+    bound = ("L", f"{VELOCITY_MARGIN:g} L/Δt", f"{ACCELERATION_MARGIN:g} L/Δt²")[k]
+    log.complete = False
+    log.stop_reason = (
+        f"diverging response at step {step + 1}, t = {state.t:.6g} s: {what} {x[i]:.4g} {unit} "
+        f"at {_dof_label(system, i)} exceeds {bound} = {lim:.4g} "
+        f"(L = {limits[0]:.4g} m, the size limit: by default the bridge's length); the time "
+        "step is beyond the stability limit of the integrator, or the model is wrong; results "
+        f"up to t = {state.t - dt:.6g} s are kept and marked incomplete")
+
+
+def _dof_label(system: CoupledSystem, i: int) -> str:
+    """"bridge DOF i" or "vehicle 'name' DOF dof" of an index of the coupled state."""
+    if i < system.nb:
+        return f"bridge DOF {i}"
+    for off, veh in zip(system.offsets, system.vehicles):
+        if off <= i < off + veh.nv:
+            return f"vehicle {veh.name!r} DOF {veh.dof_names[i - off]}"
+    return f"DOF {i}"
 
 
 def _ZERO(n, _cache={}):
@@ -978,6 +1106,124 @@ def _lane_dofs(system: CoupledSystem):
         return np.zeros(0, np.int64)
     d = np.unique(np.concatenate(out))
     return d[d >= 0]
+
+
+# ---------------------------------------------------------------------------------------------
+# The highest frequency of the coupled model (the stability limit of a conditionally stable
+# integrator; derivation in docs/integrators.md, "Stability limit")
+# ---------------------------------------------------------------------------------------------
+
+#: Spacing (m) of the lane positions at which the contacts' shape vectors are sampled.
+SAMPLE_STEP = 0.02
+
+
+def highest_frequency_bound(Mb, Kb, vehicles: Sequence[Vehicle]) -> float:
+    """An upper bound (Hz) on the highest natural frequency of the coupled system at any time:
+    the bridge (free-DOF ``Mb``, ``Kb``; None for none) with every vehicle anywhere on its lane,
+    its tyre and contact terms included, up to the vehicle's top speed and acceleration.
+
+    Each vehicle's coupling is split by Young's inequality into a bridge part (a diagonal κ on
+    the DOFs its contacts can touch) and a vehicle part (its Kv plus the tyre terms), so that
+    ω_max² ≤ max(λ_max(Kb + diag κ, Mb), max over vehicles λ_max(K̃v, Mv)) for every position;
+    each λ_max comes from :func:`vbgen.solve.spectrum.highest_eigenvalue_bound` (its safety
+    factor included). The convective terms (u·Ccc·N', Mc(u²N'' + a·N'), u·Cvc·N') enter through
+    their symmetric part, which bounds the real part of ω². inf when a mass matrix is singular.
+    """
+    from ..solve.spectrum import highest_eigenvalue_bound
+    nb = 0 if Mb is None else Mb.shape[0]
+    kappa = np.zeros(nb)
+    mdiag = np.asarray(Mb.diagonal(), dtype=float) if nb else np.zeros(0)
+    if nb and not np.all(mdiag > 0.0):
+        return math.inf          # a bridge DOF without mass: an infinite frequency
+    samples: dict = {}
+    lam = 0.0
+    for veh in vehicles:
+        Kt = _contact_bound(veh, kappa, mdiag, samples)
+        if veh.nv:
+            lam = max(lam, highest_eigenvalue_bound(Kt, veh.Mv)[0])
+    if nb:
+        lam = max(lam, highest_eigenvalue_bound(Kb, Mb, kappa)[0])
+    return math.sqrt(lam) / (2.0 * math.pi)
+
+
+def _contact_bound(veh: Vehicle, kappa: np.ndarray, mdiag: np.ndarray, samples: dict
+                   ) -> np.ndarray:
+    """Add one vehicle's bridge part to ``kappa`` and return its vehicle part K̃v.
+
+    Z_c = n_cᵀx_b (n_c the contact's shape vector on the DOFs S it touches), with D = diag(Mb)
+    and X_c = Σ_{i∈S} D_ii x_i²: (n_cᵀx)² ≤ G0_c² X_c (Cauchy–Schwarz in the D-norm,
+    G0_c² = max over the lane of Σ_i n_i²/D_ii), likewise G1 for n', G2 for n''. Then
+    Zᵀ Kcc Z ≤ Σ_c (Σ_j |Kcc_cj|) Z_c²; the cross term 2 Z_c k_cᵀq (k_c = Kvc[:, c]) ≤
+    α_c Z_c² + (k_cᵀq)²/α_c with α_c = Kcc_cc (for a tyre spring this is the tyre's own share
+    of Kv: K̃v has the tyre twice, the bridge side 2 k_t); u·(Cvc_cᵀq)(n_c'ᵀx) ≤
+    ½u(|Cvc_c|·(n_c'ᵀx)² + (Cvc_cᵀq)²/|Cvc_c|); a bridge-bridge convective term
+    (n_cᵀx)(b_cjᵀx) ≤ ½ G0_c B_cj (X_c + X_j), B_cj = u|Ccc_cj|G1_j + |Mc_cj|(u²G2_j + a G1_j).
+    The coefficients of X_c add D_ii × coefficient to κ_i on the DOFs S of contact c.
+    """
+    nv, nc = veh.nv, veh.nc
+    Kt = 0.5 * (veh.Kv + veh.Kv.T) if nv else np.zeros((0, 0))
+    u = float(np.max(np.abs(veh.speed.u_breaks)))
+    acc = float(np.max(np.abs(veh.speed.accel), initial=0.0))
+    e = veh.offset + veh.direction * veh.cy
+    lane = [_lane_norms(veh.lane, float(ec), mdiag, samples) for ec in e]
+    Kcc = 0.5 * (veh.Kcc + veh.Kcc.T)
+    Mcm = np.diag(veh.Mc) if np.ndim(veh.Mc) == 1 else np.asarray(veh.Mc, float)
+    w = np.zeros(nc)       # coefficient of X_c
+    for c in range(nc):
+        if lane[c] is None:                 # never on the bridge: no coupling
+            continue
+        _, g0, g1, _ = lane[c]
+        kc = veh.Kvc[:, c] if nv else np.zeros(0)
+        w[c] += float(np.abs(Kcc[c]).sum()) * g0 * g0
+        if np.any(kc):
+            alpha = Kcc[c, c] if Kcc[c, c] > 0.0 else float(np.linalg.norm(kc))
+            Kt = Kt + np.outer(kc, kc) / alpha
+            w[c] += alpha * g0 * g0
+        cv = veh.Cvc[:, c] if nv else np.zeros(0)
+        ncv = float(np.linalg.norm(cv))
+        if ncv > 0.0 and u > 0.0:
+            Kt = Kt + 0.5 * u * np.outer(cv, cv) / ncv
+            w[c] += 0.5 * u * ncv * g1 * g1
+        for j in range(nc):
+            if lane[j] is None:
+                continue
+            _, _, h1, h2 = lane[j]
+            beta = u * abs(veh.Ccc[c, j]) * h1 + abs(Mcm[c, j]) * (u * u * h2 + acc * h1)
+            w[c] += 0.5 * g0 * beta
+            w[j] += 0.5 * g0 * beta
+    for c in range(nc):
+        if lane[c] is not None and w[c] > 0.0:
+            dofs = lane[c][0]
+            kappa[dofs] += w[c] * mdiag[dofs]
+    return Kt
+
+
+def _lane_norms(lane, e: float, mdiag: np.ndarray, samples: dict):
+    """(DOFs touched, G0, G1, G2) of a contact at lateral offset e on ``lane``: the largest
+    D-norms √(Σ_i N_i²/D_ii) of N, N', N'' over the bridge (D = ``mdiag``), sampled every
+    :data:`SAMPLE_STEP` and padded by what a norm can change between samples (h × the next
+    derivative's bound; N'' × 1.1, its own derivative being unknown here); None if the lane
+    crosses no bridge. Shared by the contacts at one offset on one lane (``samples``)."""
+    key = (id(lane), e)
+    if key in samples:
+        return samples[key]
+    lo, hi = getattr(lane, "bridge_start", None), getattr(lane, "bridge_end", None)
+    out = None
+    if lo is not None and hi is not None and hi > lo and mdiag.size:
+        n = int(math.ceil((hi - lo) / SAMPLE_STEP)) + 1
+        s = np.linspace(lo, hi, n)
+        h = (hi - lo) / (n - 1)
+        dofs, N, dN, d2N = (np.asarray(x) for x in lane.shape(s, np.full(n, e)))
+        on = dofs >= 0
+        if on.any():
+            inv = np.where(on, 1.0 / mdiag[np.where(on, dofs, 0)], 0.0)
+            top = lambda A: math.sqrt(float(np.max(np.sum(np.where(on, A * A, 0.0) * inv, 1))))
+            g2 = 1.1 * top(d2N)
+            g1 = top(dN) + h * g2
+            g0 = top(N) + h * g1
+            out = (np.unique(dofs[on]), g0, g1, g2)
+    samples[key] = out
+    return out
 
 
 # ---------------------------------------------------------------------------------------------

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "79e36dc079edebfa31147775e609cb3a8e5dbb3961761efe71180049f3c0a4d3"
+DEPENDENCIES_SHA256 = "1e8a766edf04cef15e298ebdce938d20ead1096d2058db01697b294cc7c80367"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

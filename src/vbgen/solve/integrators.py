@@ -22,7 +22,10 @@ Besides the stepping objects this module has
   when the matrices are constant;
 * :func:`spectral_properties`, :func:`stability_limit`, :func:`recommend_dt`, :func:`check_dt` —
   the accuracy (period error, algorithmic damping) and stability of a method as a function of
-  ωΔt, computed from the amplification matrix of the integrator code itself.
+  ωΔt, computed from the amplification matrix of the integrator code itself;
+  :func:`conditionally_stable` and :func:`unconditional_fix` — whether a step must be checked
+  against the highest frequency of the model (bounded by :mod:`vbgen.solve.spectrum`), and
+  what to write instead.
 """
 
 from __future__ import annotations
@@ -44,7 +47,7 @@ __all__ = [
     "State", "StepPlan", "WilsonTheta", "Newmark", "HHTAlpha", "METHODS",
     "make_integrator", "parameter_problems", "initial_acceleration", "integrate", "History",
     "spectral_properties", "stability_limit", "recommend_dt", "check_dt", "DtCheck",
-    "HistoryProducts",
+    "HistoryProducts", "conditionally_stable", "unconditional_fix",
 ]
 
 #: Wilson-θ is unconditionally stable for θ ≥ (1 + √3)/2 ≈ 1.366 (Bathe & Wilson 1973).
@@ -744,6 +747,28 @@ def _stability_limit(method: str = "wilson", **params) -> float:
     return lo
 
 
+def conditionally_stable(method: str = "wilson", **params) -> bool:
+    """True when the method with these parameters has a finite stability limit (Newmark with
+    2β < γ, Wilson-θ with θ < 1.366, HHT-α with a β, γ that break its unconditional range):
+    its time step must then be checked against the highest frequency of the model."""
+    return math.isfinite(stability_limit(method, **params))
+
+
+def unconditional_fix(method: str = "wilson", **params) -> str:
+    """What to write instead of a conditionally stable parameter set (for a Problem's fix)."""
+    integ = make_integrator(method, 1.0, **params)
+    if isinstance(integ, WilsonTheta):
+        return (f"theta ≥ {WILSON_UNCONDITIONAL_THETA:.3f} (unconditionally stable; 1.4 is the "
+                "default)")
+    if isinstance(integ, Newmark):
+        if integ.gamma == 0.5:
+            return "beta ≥ gamma/2 (unconditionally stable), e.g. beta: 0.25 (average acceleration)"
+        return (f"beta ≥ gamma/2 (unconditionally stable), e.g. beta: {integ.gamma / 2:g} with "
+                f"gamma: {integ.gamma:g}, or beta: 0.25, gamma: 0.5 (average acceleration)")
+    return ("HHT-α's own beta = (1 − alpha)²/4, gamma = 1/2 − alpha (leave beta and gamma out: "
+            "unconditionally stable for alpha in [-1/3, 0])")
+
+
 def _omega_for_period_error(method, accuracy, **params) -> float:
     """Largest Ω with period error ≤ accuracy (period error grows monotonically with Ω)."""
     return _memo(_omega_for_period_error_scan, method, accuracy, **params)
@@ -837,8 +862,11 @@ def check_dt(dt: float, frequencies_hz, method: str = "wilson", accuracy: float 
     unstable = dt > dt_stab * (1.0 + 1e-9)
     parts = []
     if unstable:
+        where = ("the highest frequency of the model" if max_frequency_hz is not None
+                 else "the highest frequency given")
         parts.append(f"time step {dt:.6g} s exceeds the stability limit {dt_stab:.6g} s of "
-                     f"{name} (ωΔt ≤ {om_stab:.4g} at {fstab:.6g} Hz)")
+                     f"{name} (ωΔt ≤ {om_stab:.4g} at {fstab:.6g} Hz, {where}; a conditionally "
+                     "stable method must be stable for every mode, not only those of interest)")
     if too_coarse:
         parts.append(f"time step {dt:.6g} s exceeds the accuracy limit {dt_acc:.6g} s "
                      f"({accuracy:.3g} relative period error at {fmax:.6g} Hz with {name}; "

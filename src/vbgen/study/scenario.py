@@ -9,17 +9,14 @@ direction), the roughness profile, the integrator with a checked time step, the 
 the output requests. The result is a :class:`Scenario`.
 
 Vehicle YAML files are compiled into a cache package ``vbgen_cache`` (modules ``v_<hash>``) in
-the folder ``$VBGEN_CACHE_DIR`` (default ``~/.cache/vbgen``), which is put on ``sys.path`` so
-that the modules are imported by dotted name (numba's cache needs that; docs/architecture.md).
+the folder ``$VBGEN_CACHE_DIR`` (default ``~/.cache/vbgen``) and loaded by dotted name (numba's
+cache needs that; docs/architecture.md). Which modules may load and how they are checked and
+repaired: :mod:`vbgen.study.modules`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import importlib
 import math
-import os
-import sys
 import weakref
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -27,11 +24,13 @@ from typing import Any
 
 import numpy as np
 
-from .. import __version__
 from ..errors import InputError, Problem
 from ..validate import boolean, is_number, label, number, unknown_keys, vector
 from ..yamlio import Node, load_yaml
 from ..coupled.coupling import SpeedLaw, Vehicle
+# the vehicle modules a scenario may load, and the cache (moved there; imported here for the
+# functions below and for callers of the old names)
+from .modules import _cache_root, _imported_module, _selfcheck_cached, compiled_module  # noqa: F401
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",
             "end", "outputs", "bridge_modes", "static_run"}
@@ -98,70 +97,6 @@ class Scenario:
 
 
 # ---------------------------------------------------------------------------------------------
-
-def _cache_root() -> Path:
-    root = Path(os.environ.get("VBGEN_CACHE_DIR") or Path.home() / ".cache" / "vbgen")
-    return root
-
-
-def compiled_module(path: Path, node: Node, problems: list[Problem]):
-    """Import the generated module of a vehicle YAML, compiling it into the cache if needed.
-
-    The cache key hashes the file's bytes, the vbgen version, the sympy version and the
-    templates, so an edit of the file or of a template, or an upgrade, recompiles.
-    """
-    import sympy
-
-    from ..atomic import write_atomic, write_if_changed
-    from ..vehicle.compiler import compile_file
-    from ..vehicle.emit import template_digest
-
-    data = path.read_bytes()
-    key = hashlib.sha256(data + f"|vbgen {__version__}|sympy {sympy.__version__}"
-                         f"|templates {template_digest()}".encode()).hexdigest()
-    name = f"v_{key[:20]}"
-    root = _cache_root()
-    pkg = root / "vbgen_cache"
-    target = pkg / f"{name}.py"
-    fresh = not target.exists()
-    if fresh:
-        result = compile_file(path)          # InputError for a bad vehicle file propagates
-        pkg.mkdir(parents=True, exist_ok=True)
-        if not (pkg / "__init__.py").exists():
-            write_atomic(pkg / "__init__.py", '"""vbgen: vehicles compiled on demand."""\n')
-        write_if_changed(target, result.text)
-    if str(root) not in sys.path:
-        sys.path.insert(0, str(root))
-    loaded = sys.modules.get("vbgen_cache")
-    if loaded is not None and str(pkg) not in list(loaded.__path__):
-        # the package was first imported from another cache folder (VBGEN_CACHE_DIR changed
-        # within this process): look in this one too (module names are content hashes)
-        loaded.__path__.append(str(pkg))
-    importlib.invalidate_caches()
-    module = importlib.import_module(f"vbgen_cache.{name}")
-    if fresh:
-        _selfcheck_cached(module, target, path, node)
-    return module
-
-
-def _selfcheck_cached(module, target: Path, path: Path, node: Node) -> None:
-    """The compiler's stage 7 on a module just compiled into the cache, in this process (its
-    kernels are compiled under the name the run uses, so the run finds them cached). A failure
-    is a compiler bug: the cached file is removed and the error says so."""
-    from ..errors import DerivationError
-    from ..vehicle.selfcheck import check_module
-
-    failures = check_module(module)
-    if failures:
-        target.unlink(missing_ok=True)
-        sys.modules.pop(module.__name__, None)
-        first = failures[0]
-        raise DerivationError(node.problem(
-            f"the module compiled from {path.name} failed its self-check in "
-            f"{first.function}(): {first.error}",
-            "this is a bug in vbgen's compiler, not in the vehicle file: please report it "
-            "with the vehicle file"))
-
 
 #: Bridge models loaded in this process, by (resolved path, SHA-256 of the file's bytes): a large
 #: bridge YAML takes seconds to read, and a study or an in-process sweep runs one file many
@@ -504,7 +439,13 @@ def _frequencies(vehicles: list, bridge, bridge_modes: int) -> tuple[dict, list]
             import scipy.linalg
             w2 = scipy.linalg.eigh(veh.Kv, veh.Mv, eigvals_only=True)
             freqs[veh.name] = float(np.sqrt(max(w2.max(), 0.0)) / (2 * math.pi))
-    return freqs, _bridge_frequencies(bridge, bridge_modes)
+    from ..coupled.coupling import highest_frequency_bound
+    from ..solve.spectrum import FrequencyList
+    # with them, a bound on the highest frequency of the whole model (bridge and vehicles,
+    # tyres included), computed only if _time_step asks: for a conditionally stable method
+    highest = lambda: highest_frequency_bound(getattr(bridge, "M", None),  # noqa: E731
+                                              getattr(bridge, "K", None), vehicles)
+    return freqs, FrequencyList(_bridge_frequencies(bridge, bridge_modes), highest=highest)
 
 
 def _bridge_frequencies(bridge, bridge_modes: int) -> list[float]:
@@ -527,22 +468,47 @@ def _bridge_frequencies(bridge, bridge_modes: int) -> list[float]:
 
 def _time_step(freqs: dict, bridge_f: list, method: str, iparams: dict, dt: float | None,
                inode: Node | None, root: Node, warnings: list[str]):
-    """(integrator, dt check, dt) for the given dt, or the largest accurate one when dt is not
-    given. An unstable step, or one beyond 1/(2 f_max), is an InputError at ``integrator.dt``;
-    a step beyond the 1 % period-error limit only adds a warning."""
-    from ..solve.integrators import check_dt, make_integrator
+    """(integrator, dt check, dt) for the given dt, or the largest accurate (and stable) one
+    when dt is not given. An unstable step, or one beyond 1/(2 f_max), is an InputError at
+    ``integrator.dt``; a step beyond the 1 % period-error limit only adds a warning.
+
+    Accuracy is judged at the frequencies of interest; stability, for a conditionally stable
+    method, at the highest frequency of the whole model (``bridge_f.highest_hz()``, a bound
+    from :func:`vbgen.coupled.coupling.highest_frequency_bound`): the stiff modes nobody looks
+    at grow all the same. An unconditionally stable method skips the bound and its cost."""
+    from ..errors import SimulationError
+    from ..solve.integrators import (check_dt, conditionally_stable, make_integrator,
+                                     unconditional_fix)
     interest = [f for f in list(freqs.values()) + bridge_f if f > 0]
     if not interest:
         interest = [1.0]
     fmax = max(interest)
-    chk = check_dt(math.inf if dt is None else dt, interest, method, DEFAULT_ACCURACY, **iparams)
+    dt_node = inode if inode is not None and inode.has("dt") else root
+    f_model = None
+    if conditionally_stable(method, **iparams):
+        fix = f"use {unconditional_fix(method, **iparams)}"
+        m_node = inode if inode is not None else root
+        try:
+            f_model = bridge_f.highest_hz() if hasattr(bridge_f, "highest_hz") else None
+        except SimulationError as exc:
+            raise InputError(m_node.problem(f"{exc}; the time step of a conditionally stable "
+                                            "method cannot be checked", fix)) from None
+        if f_model is not None and not math.isfinite(f_model):
+            raise InputError(m_node.problem(
+                f"integrator {method} ({', '.join(f'{k} = {v}' for k, v in iparams.items())}) is "
+                "only conditionally stable, and the model has DOFs without mass (an infinite "
+                "natural frequency, e.g. rotations of a lumped mass matrix): no time step is "
+                "stable", fix, key="method" if m_node is inode and inode.has("method") else None))
+        f_model = None if f_model is None else max(f_model, fmax)
+    chk = check_dt(math.inf if dt is None else dt, interest, method, DEFAULT_ACCURACY, f_model,
+                   **iparams)
     if dt is None:
         dt = chk.dt_limit
-        chk = check_dt(dt, interest, method, DEFAULT_ACCURACY, **iparams)
-    dt_node = inode if inode is not None and inode.has("dt") else root
+        chk = check_dt(dt, interest, method, DEFAULT_ACCURACY, f_model, **iparams)
     if chk.unstable:
-        raise InputError(dt_node.problem(chk.message, f"use dt ≤ {chk.dt_stability:.4g} s",
-                                         key="dt" if dt_node is inode else None))
+        raise InputError(dt_node.problem(
+            chk.message, f"use dt ≤ {chk.dt_stability:.4g} s, or "
+            f"{unconditional_fix(method, **iparams)}", key="dt" if dt_node is inode else None))
     nyquist = 1.0 / (2.0 * fmax)
     if dt > nyquist:
         raise InputError(dt_node.problem(
@@ -703,30 +669,6 @@ def _vehicle_module(item: Node, base: Path, problems):
                 problems.extend(exc.problems)
     if mnode is not None:
         module = _imported_module(mnode, ynode, base, problems)
-    return module
-
-
-def _imported_module(mnode: Node, ynode: Node | None, base: Path, problems):
-    """The generated module named by ``module:``; with a ``vehicle:`` file too, it must have
-    been compiled from that file as it is now (a stale module would silently run an older
-    vehicle). None if it does not import."""
-    try:
-        module = importlib.import_module(str(mnode.value))
-        if not hasattr(module, "stamp"):
-            raise ImportError("not a generated vehicle module (no stamp kernel)")
-    except ImportError as exc:
-        problems.append(mnode.problem(f"cannot import vehicle module {mnode.value!r} ({exc})",
-                                      "give a generated module such as "
-                                      "vbgen_generated.sprung_mass, or use vehicle: FILE.yaml"))
-        return None
-    ypath = base / str(ynode.value) if ynode is not None else None
-    if ypath is not None and ypath.is_file() and getattr(module, "SOURCE_HASH", ""):
-        from ..yamlio import file_hash
-        if module.SOURCE_HASH != file_hash(ypath):
-            problems.append(mnode.problem(
-                f"module {mnode.value!r} was not compiled from the current "
-                f"{ynode.value}", f"recompile it (vbgen compile {ynode.value}) or drop "
-                "'module' to compile the file on demand"))
     return module
 
 
