@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 406
 # refresh: vbgen compile vehicles/articulated_bus.yaml
+# module sha256 (this file without this line): 2ecd82960bc2c2390d3e11bba9aee047779fe08ddb476987688fea8f820a9a31
 """Vehicle 'articulated_bus': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

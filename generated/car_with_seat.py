@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 322
 # refresh: vbgen compile vehicles/car_with_seat.yaml
+# module sha256 (this file without this line): 7bd9628c3af76d5ef586084a609646b382503a96403747a5e8e881d992b6682b
 """Vehicle 'car_with_seat': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

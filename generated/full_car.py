@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 251
 # refresh: vbgen compile vehicles/full_car.yaml
+# module sha256 (this file without this line): 3a1cf77c73685bb6c2521ab99bcc04c3febf267b54e040824cad632f0cc4c8b3
 """Vehicle 'full_car': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 104
 # refresh: vbgen compile vehicles/half_car.yaml
+# module sha256 (this file without this line): 57d2e6b4d147cfb6af75cdbc1ddfa658dfe35a7dcd3089cf7f1211f2efc32e69
 """Vehicle 'half_car': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

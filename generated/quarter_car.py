@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 25
 # refresh: vbgen compile vehicles/quarter_car.yaml
+# module sha256 (this file without this line): ee417d4dde6aa3fb95b265cc1396876392d92cf6f66f62dda4887ebbcd7b91e5
 """Vehicle 'quarter_car': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

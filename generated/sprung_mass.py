@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 8
 # refresh: vbgen compile vehicles/sprung_mass.yaml
+# module sha256 (this file without this line): 1f90a2ce0e1290d98e4cb343c6f2c4738e9a788af980af273e5f23fd73afb637
 """Vehicle 'sprung_mass': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

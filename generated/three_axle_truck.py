@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 240
 # refresh: vbgen compile vehicles/three_axle_truck.yaml
+# module sha256 (this file without this line): e2f9742297b425f103d85338c1a54524572b37ad7650a28293c778a9f5295708
 """Vehicle 'three_axle_truck': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 519
 # refresh: vbgen compile vehicles/tractor_semitrailer_3s2.yaml
+# module sha256 (this file without this line): 149cabe19a630970d5bcbed2ce6b1407932dfb85bac355b2b07fc0be09116818
 """Vehicle 'tractor_semitrailer_3s2': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 870
 # refresh: vbgen compile vehicles/tractor_trailer.yaml
+# module sha256 (this file without this line): fba8176ab14ee2045bd43d28d58b9abdeae90cc3f341bf5d7a444e7b812058f4
 """Vehicle 'tractor_trailer': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

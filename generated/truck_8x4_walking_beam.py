@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 720
 # refresh: vbgen compile vehicles/truck_8x4_walking_beam.yaml
+# module sha256 (this file without this line): 3b317535e9277e32dca4e646700f7ec511b685a768a73a0d9aca5f56eab134b9
 """Vehicle 'truck_8x4_walking_beam': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

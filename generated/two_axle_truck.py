@@ -4,6 +4,7 @@
 # vbgen 0.1.0, sympy 1.14.0
 # operations after cse: 185
 # refresh: vbgen compile vehicles/two_axle_truck.yaml
+# module sha256 (this file without this line): 50e73c26b847802acd6c0d935dd9f073e57d238a4c1e1962b025c747023a3150
 """Vehicle 'two_axle_truck': the blocks of eq. (7) of Guo & Xu (2001) and njit stamp kernels.
 
 Written by vbgen from the vehicle file named in the header; the API is the "Generated module

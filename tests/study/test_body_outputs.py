@@ -17,7 +17,6 @@ References, written here by hand from the vehicle geometry:
 from __future__ import annotations
 
 import re
-import sys
 import warnings
 from pathlib import Path
 from types import SimpleNamespace
@@ -244,28 +243,26 @@ keep_dofs: [body.z, body.pitch, front.z, rear.z]
 
 @pytest.fixture(scope="module")
 def cab_module(tmp_path_factory):
-    """The cab car compiled into a package of its own (imported by dotted name)."""
+    """The cab car compiled into a folder of its own, loaded as a scenario loads
+    ``module: {name: cab_car, path: FOLDER}`` (verified before import)."""
+    from vbgen.study.modules import load_verified
     from vbgen.vehicle.compiler import compile_file
 
     root = tmp_path_factory.mktemp("cabcar")
     (root / "cab_car.yaml").write_text(CAB_CAR)
-    pkg = root / "vbgen_test_body_outputs"
-    pkg.mkdir()
-    (pkg / "__init__.py").write_text("")
-    (pkg / "cab_car.py").write_text(compile_file(root / "cab_car.yaml").text)
-    sys.path.insert(0, str(root))
-    try:
-        import importlib
-        yield importlib.import_module("vbgen_test_body_outputs.cab_car")
-    finally:
-        sys.path.remove(str(root))
+    text = compile_file(root / "cab_car.yaml").text
+    (root / "cab_car.py").write_text(text)
+    module = load_verified("cab_car", root / "cab_car.py", text)
+    module.FOLDER = root
+    yield module
 
 
 def test_point_on_a_body_whose_dofs_are_all_eliminated(cab_module):
     assert set(cab_module.FULL_DOF_NAMES) - set(cab_module.DOF_NAMES) == {"cab.z", "cab.pitch"}
     xc = 0.4                                 # the cab CG moved by a scenario parameter
     sc = {"bridge": "bridge.yaml",
-          "vehicles": [{"name": "car", "module": cab_module.__name__, "lane": "lane1",
+          "vehicles": [{"name": "car", "module": {"name": "cab_car", "path": str(cab_module.FOLDER)},
+                        "lane": "lane1",
                         "start": 5.0, "speed_kmh": 80, "parameters": {"xc": xc}}],
           "roughness": {"psd": "iso8608", "class": "B", "seed": 3},
           "integrator": {"method": "wilson", "dt": 0.002}, "end": {"time": 0.4},

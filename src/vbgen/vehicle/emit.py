@@ -42,6 +42,7 @@ from sympy.printing.precedence import precedence
 from .. import __version__
 from ..errors import DerivationError, Problem
 from .extract import VehicleBlocks
+from .write import DIGEST_PLACEHOLDER, DIGEST_PREFIX, stamp_digest
 
 TEMPLATE = "vehicle_module.py.jinja"
 
@@ -488,6 +489,7 @@ def _render_template(blocks: VehicleBlocks, pat: _Patterns, kernels: dict[str, K
         sympy_version=sp.__version__,
         source_path=source_path.replace("\\", "/"),
         source_hash=blocks.source_hash,
+        digest_line=DIGEST_PREFIX + DIGEST_PLACEHOLDER,
         ops=int(ops),
         name=blocks.name,
         dof_names=blocks.dof_names,
@@ -511,14 +513,16 @@ def _render_template(blocks: VehicleBlocks, pat: _Patterns, kernels: dict[str, K
 
 def render(blocks: VehicleBlocks, *, source_path: str | None = None) -> str:
     """Stage 5: the generated module's text for ``blocks`` (deterministic): the patterns, the
-    static program, the shared cse and the kernels, then the template."""
+    static program, the shared cse and the kernels, then the template, then the digest of the
+    text in its header (:func:`~vbgen.vehicle.write.stamp_digest`)."""
     pat = _patterns(blocks)
     static = _static_program(blocks, pat.ff)
     groups = _output_groups(blocks, pat, static)
     printer = _Printer({s: f"p[{i}]" for i, s in enumerate(blocks.param_symbols)})
     kernels = _kernels(blocks, groups, static, printer)
     header_source = source_path if source_path is not None else blocks.source_path
-    return _render_template(blocks, pat, kernels, header_source)
+    # the header's digest covers the whole text, so it is filled in last
+    return stamp_digest(_render_template(blocks, pat, kernels, header_source))
 
 
 def text_hash(text: str) -> str:
