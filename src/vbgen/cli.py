@@ -5,14 +5,20 @@ Each sub-command lives in its own module ``vbgen.commands.<name>`` with two func
 library at import time and their heavy dependencies inside ``run``, so ``vbgen --help`` is fast.
 
 Exit status: 0 success; 1 a ``--check`` found drift (or a verification failed); 2 bad input
-(every problem printed, no traceback).
+(every problem printed, no traceback); 130 interrupted (Ctrl-C, or SIGTERM, which ``main`` turns
+into the same KeyboardInterrupt while it runs, so a run killed either way keeps its results so
+far, marked incomplete, as each command's help says).
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import os
+import signal
 import sys
+import threading
 
 from . import __version__
 from .errors import InputError, VbgenError
@@ -44,8 +50,52 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Modules whose Python functions compiled (Numba) code calls back while it runs. An exception
+#: raised there does not reach Python as itself: Numba reports "SystemError: ... returned a
+#: result with an exception set", which no ``except KeyboardInterrupt`` catches.
+_CALLED_FROM_COMPILED = ("numba.core.serialize",)
+
+
+def _raise_interrupt(signum, frame):
+    """SIGINT and SIGTERM handler: stop as Ctrl-C does, by KeyboardInterrupt.
+
+    Not inside a function compiled code calls back (see ``_CALLED_FROM_COMPILED``): there the
+    signal is sent again a moment later, when Python code of the run is executing again.
+    """
+    if frame is not None and frame.f_globals.get("__name__") in _CALLED_FROM_COMPILED:
+        timer = threading.Timer(0.005, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+        return
+    raise KeyboardInterrupt
+
+
+@contextlib.contextmanager
+def _signals_as_interrupt():
+    """SIGTERM, and SIGINT, raise KeyboardInterrupt inside the block, through
+    :func:`_raise_interrupt` (main thread only; the handlers before are put back after), so
+    ``kill`` stops a run as Ctrl-C does: the results so far written and marked incomplete,
+    not lost to the default handler's immediate exit. A signal ignored on purpose (SIG_IGN)
+    or handled by someone else's handler is left as it is."""
+    wanted = {getattr(signal, "SIGTERM", None): (signal.SIG_DFL,),
+              signal.SIGINT: (signal.default_int_handler,)}
+    saved = {}
+    if threading.current_thread() is threading.main_thread():
+        for sig, replaceable in wanted.items():
+            if sig is not None and signal.getsignal(sig) in replaceable:
+                saved[sig] = signal.signal(sig, _raise_interrupt)
+    try:
+        yield
+    finally:
+        for sig, previous in saved.items():
+            signal.signal(sig, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run vbgen with ``argv`` (default ``sys.argv[1:]``) and return the exit status."""
+    from .atomic import umask
+
+    umask()   # read once now, before any thread starts (reading it sets it for an instant)
     parser = build_parser()
     args = parser.parse_args(argv)
     if not getattr(args, "_run", None):
@@ -54,6 +104,12 @@ def main(argv: list[str] | None = None) -> int:
     if getattr(args, "lift_limits", False):
         from . import limits
         limits.lift()
+    with _signals_as_interrupt():
+        return _run(args)
+
+
+def _run(args) -> int:
+    """The command's exit status; its errors printed without a traceback."""
     try:
         return int(args._run(args) or 0)
     except InputError as exc:
@@ -67,7 +123,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
+        print(f"vbgen {args.command}: interrupted", file=sys.stderr)
         return 130
 
 

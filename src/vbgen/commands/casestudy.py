@@ -8,6 +8,14 @@ the runs (OUTDIR/runs/<id>/), figure4_road_profile.png ... figure9_tractor_verti
 table2.csv, table2.md, impact_factors.csv and summary.json; an interrupted study resumes where
 it stopped. docs/case_study.md explains the setting and the comparison with the paper.
 
+OUTDIR is the study's own: checked before anything runs, it must be new, empty, or the folder
+of this study (resumed); a folder of another vbgen output is replaced only with --overwrite
+(which also starts the study afresh), a non-empty folder vbgen did not write never.
+
+Exit status: 0 every run complete; 1 some run stopped early; 2 bad input; 130 interrupted
+(Ctrl-C or SIGTERM): the runs done so far are kept, the one interrupted is stored with its
+results so far (marked incomplete) and run again by the next call, which resumes the study.
+
 This module parses the arguments and prints; the study itself (reading it, the runs, the
 tables and figures) is :mod:`vbgen.study.casestudy`.
 """
@@ -27,6 +35,9 @@ def add_arguments(parser) -> None:
     parser.add_argument("--solver", choices=("fast", "reference"), default=None,
                         help="linear solver of every run (default: the scenario's, else fast)")
     parser.add_argument("--quiet", action="store_true", help="no progress lines on stderr")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="start afresh: delete OUTDIR's runs (or an earlier vbgen output "
+                             "there) instead of resuming")
 
 
 def default_study() -> Path:
@@ -42,14 +53,24 @@ def default_study() -> Path:
 def run(args) -> int:
     """Run the study, write the tables, figures and summary; 0 if every run completed."""
     from ..errors import InputError, Problem
-    from ..study.casestudy import run_study
+    from ..outdir import check
 
     study = Path(args.study) if args.study else default_study()
+    problems = []
     if not study.is_file():
-        raise InputError(Problem(str(study), None, "", "no such study file",
-                                 "give the path of a study file, e.g. examples/ting_kau/study.yaml"))
+        problems.append(Problem(str(study), None, "", "no such study file",
+                                "give the path of a study file, e.g. examples/ting_kau/study.yaml"))
+    try:   # before the study is read and anything runs
+        check(args.output, "-o", "casestudy", source=study, overwrite=args.overwrite)
+    except InputError as exc:
+        problems.extend(exc.problems)
+    if problems:
+        raise InputError(problems)
+    from ..study.casestudy import run_study
+
     say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    report = run_study(study, Path(args.output), solver=args.solver, say=say)
+    report = run_study(study, Path(args.output), solver=args.solver, say=say,
+                       overwrite=args.overwrite)
     print(f"vbgen casestudy: {report['runs_complete']} of {report['runs_total']} runs complete; "
           f"wall time {report['wall_time_s']:.0f} s; results in {args.output}")
     for line in report.get("table2_text", "").splitlines():

@@ -41,6 +41,10 @@ def run(args) -> int:
     import sys
 
     from ..errors import InputError
+    from ..outdir import check_writable
+
+    if not args.check:   # before compiling: a DIR that cannot be written is known at once
+        check_writable(args.output, "-o")
     from ..vehicle.compiler import compile_file, write_result
 
     results, problems = [], []

@@ -3,7 +3,9 @@
 Reads a bridge YAML file (element model or Matrix Market import), solves the lowest N modes
 (shift-invert Lanczos) and classifies each by the deck's kinetic-energy shares as vertical,
 lateral, torsional or longitudinal. ``--export DIR`` also writes M and K as Matrix Market
-files with the DOF map, nodes and deck nodes (and a bridge.yaml that reads them back).
+files with the DOF map, nodes and deck nodes (and a bridge.yaml that reads them back), as one
+folder written beside DIR and renamed into place; an earlier export there is replaced only with
+--overwrite (docs/scenario-format.md, "Output folders").
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("bridge", help="bridge YAML file")
     parser.add_argument("-n", "--modes", type=int, default=10, help="number of modes (default 10)")
     parser.add_argument("--export", metavar="DIR", help="write M, K (Matrix Market), DOF map and nodes to DIR")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace DIR if it holds an earlier vbgen export")
 
 
 def run(args) -> int:
@@ -29,6 +33,9 @@ def run(args) -> int:
     if args.modes < 1:
         raise InputError(Problem("command line", None, "-n", f"-n must be at least 1, got {args.modes}",
                                  "give the number of modes, e.g. -n 10"))
+    if args.export is not None:   # before the bridge is built: a bad DIR is known at once
+        from ..outdir import check
+        check(args.export, "--export", "modes", source=args.bridge, overwrite=args.overwrite)
     t0 = time.perf_counter()
     model = load_bridge(args.bridge)
     # The lanes are part of the bridge file: check them here too, so a lane that leaves the
@@ -56,7 +63,9 @@ def run(args) -> int:
     a, b = model.rayleigh_coefficients
     if a or b:
         print(f"Rayleigh damping: alpha = {a:.6g} 1/s, beta = {b:.6g} s")
-    if args.export:
-        paths = export_matrix_market(model, args.export)
+    if args.export is not None:
+        from ..outdir import write_run
+        paths = write_run(args.export, "modes", lambda folder: export_matrix_market(model, folder),
+                          source=args.bridge, overwrite=args.overwrite, option="--export")
         print(f"exported {len(paths)} files to {args.export}")
     return 0

@@ -4,7 +4,9 @@ Reads a roughness block from ROUGHNESS.yaml (either the block itself or a file w
 ``roughness:`` key, see docs/roughness.md), or builds one from options; options given on the
 command line override the file. Writes OUTDIR/roughness.csv (s, left, right in m; or
 roughness.nc, NetCDF-3, with --format netcdf, which also holds r' and r'') and OUTDIR/roughness.png (Welch
-PSD of both tracks against the target PSD, log-log, and the profile).
+PSD of both tracks against the target PSD, log-log, and the profile). OUTDIR holds that one
+profile: it is written beside OUTDIR and renamed into place, and an earlier vbgen output there
+is replaced only with --overwrite (docs/scenario-format.md, "Output folders").
 
 Examples:
   vbgen roughness --class B --length 2048 --points 16384 --seed 1 -o out/
@@ -20,7 +22,11 @@ import argparse
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vbgen roughness``."""
     parser.add_argument("file", nargs="?", help="YAML file with a roughness block")
-    parser.add_argument("-o", "--outdir", required=True, help="output folder")
+    parser.add_argument("-o", "--outdir", required=True,
+                        help="output folder (new, empty, or an earlier roughness output with "
+                             "--overwrite)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace OUTDIR if it holds an earlier vbgen output")
     parser.add_argument("--psd", help="iso8608, eq5, power, dodds_robson or smooth")
     parser.add_argument("--class", dest="iso_class", help="ISO 8608 road class A–H (implies --psd iso8608)")
     parser.add_argument("--Ar", type=float, help="roughness coefficient A_r (m³/cycle)")
@@ -93,15 +99,35 @@ def run(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..atomic import write_atomic
+    from ..errors import InputError
+    from ..outdir import check, write_run
     from ..road.roughness import build_profile, parse_roughness
 
-    spec = parse_roughness(_block_from_args(args))
+    # the output folder and the block are both checked, and reported together, before the
+    # profile is generated
+    problems = []
+    try:
+        check(args.outdir, "-o", "roughness", source=args.file, overwrite=args.overwrite)
+    except InputError as exc:
+        problems.extend(exc.problems)
+    try:
+        spec = parse_roughness(_block_from_args(args))
+    except InputError as exc:
+        problems.extend(exc.problems)
+    if problems:
+        raise InputError(problems)
     profile = build_profile(spec)
-    outdir = Path(args.outdir)
     data_name, data = _profile_data(profile, args.format)
-    write_atomic(outdir / data_name, data)
-    write_atomic(outdir / "roughness.png", _psd_plot(profile))
-    print(f"wrote {outdir / data_name} and {outdir / 'roughness.png'}")
+    png = _psd_plot(profile)
+
+    def write(folder: Path) -> list[Path]:
+        write_atomic(folder / data_name, data)
+        write_atomic(folder / "roughness.png", png)
+        return [folder / data_name, folder / "roughness.png"]
+
+    paths = write_run(args.outdir, "roughness", write, source=args.file,
+                      overwrite=args.overwrite, option="-o")
+    print(f"wrote {paths[0]} and {paths[1]}")
     _print_summary(profile)
     return 0
 

@@ -2,8 +2,17 @@
 
 Writes OUTDIR/summary.json (maximum of every output with units, impact factors of eq. 37),
 OUTDIR/response.nc (every time history, NetCDF via xarray) and PNG plots. Scenario format:
-docs/scenario-format.md. Exit status 0 ok, 1 the run stopped early (NaN/Inf; the results so far
-are written and marked incomplete), 2 bad input.
+docs/scenario-format.md.
+
+OUTDIR is checked before anything is computed: a new folder, an empty one, or (with
+--overwrite) one that holds an earlier vbgen run; the run is written beside it and renamed into
+place, so OUTDIR holds exactly one run, and an interrupt while writing leaves it as it was
+(docs/scenario-format.md, "Output folders").
+
+Exit status: 0 ok; 1 the run stopped early (NaN/Inf; the results so far are written and marked
+incomplete); 2 bad input (nothing written); 130 interrupted by Ctrl-C or SIGTERM: during the time
+loop the results so far are written and marked incomplete (summary.json "complete": false, its
+"error" says interrupted), before it or while writing nothing is written.
 """
 
 from __future__ import annotations
@@ -19,6 +28,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--solver", choices=("fast", "reference", "modal"), default=None,
                         help="linear solver (default: the scenario's, else fast)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace OUTDIR if it holds an earlier vbgen run")
 
 
 def run(args) -> int:
@@ -26,6 +37,10 @@ def run(args) -> int:
     import sys
     import warnings
 
+    from ..outdir import check
+
+    # before the scenario is read and anything computed: a bad OUTDIR is known at once
+    check(args.output, "-o", "simulate", source=args.scenario, overwrite=args.overwrite)
     from ..study.simulate import simulate
 
     with warnings.catch_warnings(record=True) as caught:
@@ -34,7 +49,7 @@ def run(args) -> int:
                            progress=False if args.no_progress else None)
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    paths = results.write(args.output)
+    paths = results.write(args.output, overwrite=args.overwrite, option="-o")
     s = results.summary
     print(f"vbgen simulate: {s['steps']} steps of {s['dt']:.4g} s to t = {s['t_end']:.4g} s "
           f"({s['integrator']['method']}, solver {s['solver']}, {s['timers']['wall']:.1f} s)")
@@ -46,5 +61,5 @@ def run(args) -> int:
     print(f"wrote {', '.join(str(p) for p in paths[:2])} and {len(paths) - 2} plot(s)")
     if not results.complete:
         print(f"error: {s['error']}", file=sys.stderr)
-        return 1
+        return 130 if results.interrupted else 1
     return 0

@@ -7,7 +7,12 @@ Each run is stored in OUTDIR/runs/<id>/ as it finishes, with one combined table 
 running the same sweep again skips the runs already complete. Failed runs are retried, then
 listed in runs.csv and OUTDIR/errors.json. See docs/sweeps.md.
 
-Exit status: 0 every run complete; 1 some runs failed or stopped early; 2 bad input.
+OUTDIR is the sweep's own: checked before anything runs, it must be new, empty, or the folder
+of this sweep (resumed); a folder of another vbgen output is replaced only with --overwrite
+(which also starts this sweep afresh), a non-empty folder vbgen did not write never.
+
+Exit status: 0 every run complete; 1 some runs failed or stopped early; 2 bad input; 130
+interrupted (Ctrl-C or SIGTERM): the runs stored so far are kept and the next call resumes.
 """
 
 from __future__ import annotations
@@ -34,27 +39,51 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "base_dir) returning an object with .summary and .dataset")
     parser.add_argument("--no-progress", action="store_true",
                         help="no progress bar (there is none anyway when stderr is not a terminal)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="start afresh: delete OUTDIR's runs (or an earlier vbgen output "
+                             "there) instead of resuming")
 
 
 def _import_run_fn(text: str):
+    """The function ``--run-fn MODULE:FUNCTION`` names.
+
+    Importing a module runs its code, so the module is found first, without running anything:
+    MODULE must be an absolute dotted name of identifiers that the import system finds (no
+    parent package is imported to look), and not in the working directory unless the user put
+    that folder on PYTHONPATH (``python -m vbgen`` takes the working directory off the path, so
+    a stray file there is never imported by accident). A module already imported is used.
+    """
     import importlib
+    import sys
 
     from ..errors import InputError, Problem
+    from ..study.modules import dotted_name_problem, locate_spec
 
-    module_name, _, func_name = text.partition(":")
-    fix = "give MODULE:FUNCTION of an importable module, e.g. mypkg.runs:quarter_car"
-    if not module_name or not func_name:
-        raise InputError(Problem("command line", None, "--run-fn",
-                                 f"{text!r} is not MODULE:FUNCTION", fix))
+    fix = ("give MODULE:FUNCTION of an installed module or of a folder on PYTHONPATH, e.g. "
+           "mypkg.runs:quarter_car")
+
+    def refuse(message: str):
+        return InputError(Problem("command line", None, "--run-fn", message, fix))
+
+    module_name, sep, func_name = text.partition(":")
+    if not sep or not func_name.isidentifier():
+        raise refuse(f"{text!r} is not MODULE:FUNCTION")
+    why = dotted_name_problem(module_name)
+    if why is not None:
+        raise refuse(why)
+    if module_name not in sys.modules:
+        if locate_spec(module_name) is None:
+            raise refuse(f"cannot import {module_name!r} (No module named {module_name!r})")
+        if _found_in_working_directory(locate_spec(module_name.split(".")[0])):
+            raise refuse(f"{module_name!r} was found in the working directory, which vbgen "
+                         "does not import from (a stray file there would run)")
     try:
         module = importlib.import_module(module_name)
     except ImportError as exc:
-        raise InputError(Problem("command line", None, "--run-fn",
-                                 f"cannot import {module_name!r} ({exc})", fix)) from None
+        raise refuse(f"cannot import {module_name!r} ({exc})") from None
     func = getattr(module, func_name, None)
     if not callable(func):
-        raise InputError(Problem("command line", None, "--run-fn",
-                                 f"{module_name} has no function {func_name!r}", fix))
+        raise refuse(f"{module_name} has no function {func_name!r}")
     if not module_name.startswith("vbgen"):
         import cloudpickle
 
@@ -64,12 +93,33 @@ def _import_run_fn(text: str):
     return func
 
 
+def _found_in_working_directory(spec) -> bool:
+    """True if the top-level module or package ``spec`` lies directly in the working directory
+    and the user did not name that folder in PYTHONPATH."""
+    import os
+    from pathlib import Path
+
+    if spec.submodule_search_locations:       # a package: the folders holding it
+        folders = [Path(p).parent for p in spec.submodule_search_locations]
+    elif spec.origin and spec.has_location:
+        folders = [Path(spec.origin).parent]
+    else:
+        return False                           # built in or frozen
+    cwd = Path.cwd().resolve()
+    named = {Path(p).resolve() for p in os.environ.get("PYTHONPATH", "").split(os.pathsep) if p}
+    return any(f.resolve() == cwd for f in folders) and cwd not in named
+
+
 def run(args: argparse.Namespace) -> int:
     """Run the sweep; print where the results are and which runs failed."""
     from ..errors import InputError, Problem
-    from ..study.sweep import TABLE_NAME, load_sweep, run_sweep
+    from ..outdir import check
 
     problems = []
+    try:   # before the sweep file is read and anything runs
+        check(args.outdir, "-o", "sweep", source=args.sweep, overwrite=args.overwrite)
+    except InputError as exc:
+        problems.extend(exc.problems)
     if args.workers is not None and args.workers < 1:
         problems.append(Problem("command line", None, "--workers",
                                 f"--workers must be >= 1 (got {args.workers})",
@@ -86,12 +136,15 @@ def run(args: argparse.Namespace) -> int:
                                 "--connect-timeout must be positive", "give e.g. 5"))
     if problems:
         raise InputError(problems)
+    from ..study.sweep import TABLE_NAME, load_sweep, run_sweep
+
     spec = load_sweep(args.sweep)
     run_fn = _import_run_fn(args.run_fn) if args.run_fn else None
     report = run_sweep(spec, args.outdir, run_fn=run_fn, scheduler=args.scheduler,
                        workers=args.workers, retries=args.retries,
                        connect_timeout=args.connect_timeout,
-                       progress=False if args.no_progress else None)
+                       progress=False if args.no_progress else None,
+                       overwrite=args.overwrite)
     total = len(report.records)
     done = total - len(report.failed) - len(report.incomplete)
     print(f"vbgen sweep: {total} runs: {done} complete ({report.skipped} already done, "

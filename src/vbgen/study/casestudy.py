@@ -314,11 +314,18 @@ def case_run(scenario: dict, base_dir: str) -> CaseResults:
 # stage 3: the study, tables
 # ----------------------------------------------------------------------------------------------
 def _store(outdir: Path, run, res: CaseResults, elapsed: float) -> dict:
-    from ..atomic import write_atomic
-    from .sweep import _json_safe, run_dir
+    from ..outdir import staged
+    from .sweep import run_dir
 
-    folder = run_dir(outdir, run.run_id)
-    folder.mkdir(parents=True, exist_ok=True)
+    # written beside runs/<id>/ and renamed into place: runs/<id>/ is always one whole run
+    with staged(run_dir(outdir, run.run_id)) as folder:
+        return _write_run_files(folder, run, res, elapsed)
+
+
+def _write_run_files(folder: Path, run, res: CaseResults, elapsed: float) -> dict:
+    from ..atomic import write_atomic
+    from .sweep import _json_safe
+
     write_atomic(folder / "response.nc", bytes(res.dataset.to_netcdf(engine="h5netcdf")))
     write_atomic(folder / "summary.json", json.dumps(_json_safe(res.summary), indent=2) + "\n")
     write_atomic(folder / "scenario.json", json.dumps(_json_safe(run.scenario), indent=2) + "\n")
@@ -329,13 +336,23 @@ def _store(outdir: Path, run, res: CaseResults, elapsed: float) -> dict:
     return record
 
 
-def run_study(study: Path, outdir: Path, *, solver: str | None = None, say=print) -> dict:
-    """Run every run of the study not yet complete in ``outdir``, then tables and figures."""
+def run_study(study: Path, outdir: Path, *, solver: str | None = None, say=print,
+              overwrite: bool = False) -> dict:
+    """Run every run of the study not yet complete in ``outdir``, then tables and figures.
+
+    ``outdir`` is the study's own (:func:`vbgen.outdir.open_resumable`: new, empty, or this
+    study's folder, resumed); ``overwrite`` starts afresh. A run interrupted by Ctrl-C or
+    SIGTERM is stored with its results so far (marked incomplete; the next call runs it
+    again) and the KeyboardInterrupt goes on: the study stops there.
+    """
+    from ..outdir import check, open_resumable
+    from .results import was_interrupted
     from .sweep import load_record
 
     t0 = time.perf_counter()
+    check(outdir, "outdir", "casestudy", source=study, overwrite=overwrite)
     spec, runs, base = load_study(study)
-    outdir.mkdir(parents=True, exist_ok=True)
+    outdir = open_resumable(outdir, "casestudy", source=study, overwrite=overwrite)
     records = []
     for r in runs:
         rec = load_record(outdir, r.run_id)
@@ -352,6 +369,8 @@ def run_study(study: Path, outdir: Path, *, solver: str | None = None, say=print
             res = run_scenario(r.scenario, spec.base_dir, file=base.file, solver=solver,
                                progress=progress)
             rec = _store(outdir, r, res, time.perf_counter() - t1)
+            if was_interrupted(res.summary):
+                raise KeyboardInterrupt
             say(f"  done in {rec['elapsed_s']:.1f} s")
         records.append(rec)
     datasets = {}
@@ -544,10 +563,15 @@ def write_figures(outdir: Path, runs, records, datasets, base: StudyBase):
     written = []
 
     def save(fig, name):
-        path = outdir / name
+        import io
+
+        from ..atomic import write_atomic
+
         fig.tight_layout()
-        fig.savefig(path, dpi=110)
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110)
         plt.close(fig)
+        write_atomic(outdir / name, buf.getvalue())   # whole or not at all, mode per umask
         written.append(name)
 
     stats = _figure4_road_profiles(plt, save, runs, base)

@@ -3,7 +3,7 @@
 :class:`Results` holds the time histories as an ``xarray.Dataset`` with labelled coordinates
 (variable names in docs/architecture.md and docs/scenario-format.md) and the JSON-able summary;
 :meth:`Results.write` writes ``summary.json``, ``response.nc`` (engine h5netcdf) and PNG plots
-(matplotlib, Agg backend) into a folder, each file atomically.
+(matplotlib, Agg backend) as one folder, whole or not at all (:mod:`vbgen.outdir`).
 """
 
 from __future__ import annotations
@@ -40,16 +40,42 @@ class Results:
         """False if the run stopped early (NaN/Inf); the histories up to then are kept."""
         return bool(self.summary.get("complete", True))
 
-    def write(self, outdir) -> list[Path]:
-        """Write summary.json, response.nc and PNG plots into ``outdir``; returns the paths."""
-        out = Path(outdir)
-        out.mkdir(parents=True, exist_ok=True)
+    @property
+    def interrupted(self) -> bool:
+        """True if the run was stopped by Ctrl-C or SIGTERM (incomplete, the histories kept)."""
+        return was_interrupted(self.summary)
+
+    def write(self, outdir, *, overwrite: bool = False, option: str = "outdir") -> list[Path]:
+        """Write summary.json, response.nc and PNG plots as the folder ``outdir``; returns the
+        paths.
+
+        The files go to a new folder beside ``outdir`` that then takes its place
+        (:func:`vbgen.outdir.write_run`), so the folder holds this run only, and an error or
+        an interrupt while writing leaves it as it was. A folder with an earlier run is
+        replaced only with ``overwrite``; a non-empty folder vbgen did not write, never
+        (InputError naming ``option``).
+        """
+        from ..outdir import write_run
+
+        return write_run(outdir, "simulate", self._write_into,
+                         source=self.summary.get("scenario"), overwrite=overwrite,
+                         option=option)
+
+    def _write_into(self, out: Path) -> list[Path]:
+        """Write the files into the (new, empty) folder ``out``."""
         paths = [out / "summary.json", out / "response.nc"]
         write_atomic(paths[0], json.dumps(_jsonable(self.summary), indent=2) + "\n")
         data = self.dataset.to_netcdf(engine="h5netcdf")
         write_atomic(paths[1], bytes(data))
         paths.extend(write_plots(self.dataset, out))
         return paths
+
+
+def was_interrupted(summary: dict) -> bool:
+    """True if a run's summary says it was interrupted (Ctrl-C or SIGTERM in the time loop):
+    ``complete`` false and an ``error`` that starts with "interrupted"."""
+    return (summary.get("complete") is False
+            and str(summary.get("error") or "").lower().startswith("interrupted"))
 
 
 def _jsonable(x):

@@ -40,6 +40,7 @@ from typing import Any, Callable, Iterator
 
 from ..atomic import write_atomic
 from ..errors import InputError, Problem, ProblemCollector, VbgenError
+from ..outdir import check, open_resumable, staged
 from ..validate import is_number, number, unknown_keys, vector
 from ..yamlio import Node, load_yaml
 
@@ -810,11 +811,21 @@ def load_record(outdir: Path, rid: str) -> dict | None:
         return None
     if rec.get("run_id") != rid or rec.get("status") not in ("complete", "incomplete"):
         return None
+    from .results import was_interrupted
+
+    if was_interrupted(rec.get("summary") or {}):
+        return None   # stopped by Ctrl-C or SIGTERM, not by the run itself: run it again
     return rec
 
 
 def _store_run(outdir: Path, run: RunSpec, payload: dict) -> dict:
-    folder = run_dir(outdir, run.run_id)
+    # the run's folder is written beside runs/<id>/ and renamed into place (replacing what an
+    # older vbgen left half-written there), so runs/<id>/ is always one whole run
+    with staged(run_dir(outdir, run.run_id)) as folder:
+        return _write_run_files(folder, run, payload)
+
+
+def _write_run_files(folder: Path, run: RunSpec, payload: dict) -> dict:
     if payload.get("netcdf") is not None:
         write_atomic(folder / "response.nc", payload["netcdf"])
     summary = payload.get("summary") or {}
@@ -964,8 +975,13 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
               scheduler: str | None = None, workers: int | None = None, client: Any = None,
               progress: bool | None = None, connect_timeout: float = 5.0,
               retries: int | None = None, plots: bool = True,
-              no_worker_timeout: float = 120.0) -> SweepReport:
+              no_worker_timeout: float = 120.0, overwrite: bool = False) -> SweepReport:
     """Run a sweep into ``outdir``; runs already complete there are skipped.
+
+    ``outdir`` is the sweep's own (:func:`vbgen.outdir.open_resumable`): new, empty, or this
+    sweep's folder, resumed; ``overwrite`` starts afresh (deletes it first) and is needed to
+    replace another vbgen output; a non-empty folder vbgen did not write is refused
+    (InputError), before anything runs.
 
     ``run_fn(scenario_dict, base_dir)`` defaults to :func:`simulate_run`. ``client`` is an
     existing distributed.Client (then ``scheduler``/``workers`` are not used). A run that
@@ -983,8 +999,9 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
     retries = spec.retries if retries is None else int(retries)
     runs = expand(spec)
     outdir = Path(outdir)
+    check(outdir, "outdir", "sweep", source=spec.file, overwrite=overwrite)
     records: dict[str, dict] = {}
-    for r in runs:
+    for r in [] if overwrite else runs:
         rec = load_record(outdir, r.run_id)
         if rec is not None:
             records[r.run_id] = rec
@@ -1000,6 +1017,7 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
     with manager as cl:
         t1 = time.perf_counter()
         timings["cluster"] = t1 - t0
+        open_resumable(outdir, "sweep", source=spec.file, overwrite=overwrite)
         (outdir / "runs").mkdir(parents=True, exist_ok=True)
         _write_sweep_json(outdir, spec, runs)
         bar = _Progress(len(runs), skipped,
