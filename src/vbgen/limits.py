@@ -25,7 +25,7 @@ LIMITS: dict[str, tuple[int, str, str]] = {
     "steps": (20_000_000, "time steps of a run",
               "a 2 km crossing at 5 m/s with Δt = 10⁻⁴ s is 4·10⁶"),
     "history_values": (2_000_000_000, "recorded history values (steps × outputs)",
-                       "16 GB of float64; the machine has less to spare"),
+                       "16 GB of float64, more than a workstation gives one run"),
     "points": (50_000_000, "points of a roughness profile",
                "10 km at 0.2 mm spacing"),
     "runs": (1_000_000, "runs of a sweep", "a day of 0.1 s runs"),
