@@ -81,3 +81,19 @@ def test_the_cli_flag_lifts_the_limits(monkeypatch, tmp_path, capsys):
         assert (tmp_path / "b").is_dir()
     finally:
         limits.lift(False)
+
+
+def test_every_limit_is_documented_with_its_value():
+    text = (ROOT / "docs" / "reliability.md").read_text(encoding="utf-8")
+    for name, (value, _, _) in limits.LIMITS.items():
+        assert f"| `{name}` | {value:,} |".replace(",", " ") in text, name
+
+
+def test_a_modal_solve_beyond_the_limit_is_refused_before_it_starts(monkeypatch):
+    from vbgen.bridge import load_bridge
+    model = load_bridge(ROOT / "examples" / "ss_beam_2d" / "bridge.yaml")
+    monkeypatch.setitem(limits.LIMITS, "mode_values", (10 * model.ndof, "values", "test"))
+    assert len(model.modal(10).omega) == 10
+    with pytest.raises(InputError) as exc:
+        model.modal(11)
+    assert "bridge.yaml" in str(exc.value) and "11 modes" in str(exc.value)

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .workspace import (DELETE, ROOT, TAKEN, Edit, alias_bomb, matrix, prepend_bytes, remove,
+from .workspace import (DELETE, ROOT, TAKEN, Edit, alias_bomb, matrix, pattern_matrix, prepend_bytes, remove,
                         sub, transform, write, yset)
 
 
@@ -369,7 +369,7 @@ def _mtx():
         ("M-inf", "M.mtx", matrix("mtx/M.mtx", put(0, 0, float("inf")), "M[0,0] = inf"), None),
         ("K-zero", "K.mtx", matrix("mtx/K.mtx", lambda A: 0 * A, "K = 0"), None),
         ("K-complex", "K.mtx", matrix("mtx/K.mtx", lambda A: A, "complex field", field="complex"), None),
-        ("K-pattern-only", "K.mtx", matrix("mtx/K.mtx", lambda A: A, "pattern field", field="pattern"), None),
+        ("K-pattern-only", "K.mtx", pattern_matrix("mtx/K.mtx"), None),
         ("K-smaller", "K.mtx", matrix("mtx/K.mtx", lambda A: A[:-1, :-1], "one row and column fewer"), None),
         ("M-larger", "M.mtx", matrix("mtx/M.mtx", lambda A: __import__("numpy").pad(A, ((0, 1), (0, 1))) + __import__("numpy").eye(A.shape[0] + 1), "one row and column more"), ("M.mtx", "K.mtx")),
         ("K-garbage", "K.mtx", write("mtx/K.mtx", "this is not a matrix\n1 2 3\n"), None),

@@ -168,6 +168,22 @@ def matrix(name: str, change: Callable[[Any], Any], what: str, field: str = "rea
     return Edit(f"{name}: {what}", fn)
 
 
+def pattern_matrix(name: str) -> Edit:
+    """Rewrite the Matrix Market file ``name`` in the 'pattern' field: the places of its
+    entries without their values (scipy's writer cannot write a dense array so; it writes a
+    real file instead)."""
+    def fn(ws: Path) -> None:
+        import scipy.io
+        import scipy.sparse as sp
+        path = ws / name
+        A = sp.coo_matrix(scipy.io.mmread(str(path)))
+        lines = ["%%MatrixMarket matrix coordinate pattern general",
+                 f"{A.shape[0]} {A.shape[1]} {A.nnz}"]
+        lines += [f"{i + 1} {j + 1}" for i, j in zip(A.row, A.col)]
+        path.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    return Edit(f"{name}: pattern field (places without values)", fn)
+
+
 def alias_bomb(levels: int = 9, width: int = 9, indent: str = "  ") -> str:
     """A YAML block sequence whose aliases expand to width**levels strings ("billion
     laughs"): nine levels of nine make 387 420 489."""

@@ -183,6 +183,11 @@ def modal_analysis(model, n: int, sigma: float | None = None) -> ModalResult:
     if n < 1:
         raise ValueError("n must be >= 1")
     n = min(n, ndof)
+    from .. import limits
+    # before any eigen solve: nearly every mode of a large model is a dense solve of ndof²
+    dense = ndof > DENSE_MODAL_MAX and n >= ndof - 1
+    limits.check("mode_values", float(ndof) * (ndof if dense else n), file=model.file,
+                 key="modes", what=f"{n} modes of {ndof} DOFs" + (", a dense solve" if dense else ""))
     if ndof <= DENSE_MODAL_MAX or n >= ndof - 1:
         Kd = K.toarray()
         Md = M.toarray()

@@ -94,6 +94,27 @@ def _block_from_args(args: argparse.Namespace):
     return Node(node.file, merged, node.path or "roughness", node.line)
 
 
+#: The option that sets each key of the roughness block.
+OPTIONS = {"psd": "--psd", "class": "--class", "Ar": "--Ar", "w": "--w", "w1": "--w1",
+           "w2": "--w2", "length": "--length", "points": "--points", "seed": "--seed",
+           "band": "--band", "tracks": "--tracks", "gauge": "--gauge",
+           "patch_length": "--patch-length", "average_of": "--average-of",
+           "coherence": "--coherence"}
+
+
+def _on_the_command_line(problem, args: argparse.Namespace):
+    """A problem of a key the command line set, told as a problem of that option (the file's
+    line would point at a value the option replaced)."""
+    from ..errors import Problem
+
+    key = problem.key.split(".", 1)[1] if problem.key.startswith("roughness.") else problem.key
+    key = key.split(".")[0].split("[")[0]
+    dest = {"class": "iso_class"}.get(key, key)
+    if key in OPTIONS and getattr(args, dest, None) is not None:
+        return Problem("command line", None, OPTIONS[key], problem.message, problem.fix)
+    return problem
+
+
 def run(args: argparse.Namespace) -> int:
     """Generate, write and plot the profile."""
     from pathlib import Path
@@ -113,7 +134,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         spec = parse_roughness(_block_from_args(args))
     except InputError as exc:
-        problems.extend(exc.problems)
+        problems.extend(_on_the_command_line(p, args) for p in exc.problems)
     if problems:
         raise InputError(problems)
     profile = build_profile(spec)

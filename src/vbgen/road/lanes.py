@@ -495,6 +495,12 @@ def _rows_of_nodes(key: str, sub: Node, model, problems: list[Problem]) -> list[
                                         "write chain: [1, 21]"))
             return None
         step = 1 if v[1] > v[0] else -1
+        if abs(v[1] - v[0]) + 1 > model.n_nodes:   # checked before the range is made
+            problems.append(sub.problem(
+                f"'chain' [{v[0]}, {v[1]}] names {abs(v[1] - v[0]) + 1:g} node ids, but the "
+                f"model has {model.n_nodes} nodes", "give the first and last node ids of the "
+                "girder line (every id between them must be a node)"))
+            return None
         ids_ = list(range(v[0], v[1] + step, step))
     else:
         if not (isinstance(v, list) and len(v) >= 2

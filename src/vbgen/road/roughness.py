@@ -278,10 +278,11 @@ def _check_size(node: Node, spec: RoughnessSpec, problems: list[Problem]) -> Non
     """The grid a profile is made on (points × oversample, and points × average_of
     realisations) within :mod:`vbgen.limits`, before any of it is allocated."""
     from .. import limits
-    key = "points" if node.has("points") else ""
-    where = dict(file=node.file, line=node.key_line("points") if key else node.line,
-                 key=node.child_path("points") if key else node.path)
     for factor, name in ((spec.oversample, "oversample"), (spec.average_of, "average_of")):
+        # at the factor's key when the block gives it (it is the likely typo), else 'points'
+        key = name if node.has(name) else "points" if node.has("points") else ""
+        where = dict(file=node.file, line=node.key_line(key) if key else node.line,
+                     key=node.child_path(key) if key else node.path)
         problem = limits.exceeded("points", spec.points * factor,
                                   what=f"points {spec.points} × {name} {factor}", **where)
         if problem is not None:

@@ -41,6 +41,10 @@ END_KEYS = {"time", "last_axle_past_bridge_end", "tail"}
 OUTPUT_KEYS = {"bridge", "points", "vehicle", "body_points", "contact_forces"}
 SOLVER_NAMES = ("fast", "reference", "modal")
 
+#: The most bridge modes ``bridge_modes`` may ask the time step to resolve (each costs three
+#: modes of the modal solve).
+MAX_BRIDGE_MODES = 1000
+
 #: Steps per period of the highest vehicle / bridge frequency of interest when dt is not given
 #: (Wilson-θ: 1 % period error at about T/21, docs/integrators.md).
 DEFAULT_ACCURACY = 0.01
@@ -156,6 +160,12 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     end = _end_section(root, problems)
     bridge_modes = number(root, "bridge_modes", problems, integer=True, nonneg=True, default=3,
                           unit="the number of bridge modes the time step must resolve")
+    if bridge_modes > MAX_BRIDGE_MODES:
+        problems.append(root.problem(f"bridge_modes = {bridge_modes} is more modes than a time "
+                                     f"step needs to resolve (at most {MAX_BRIDGE_MODES})",
+                                     "give the few lowest modes that matter, e.g. bridge_modes: 3",
+                                     key="bridge_modes"))
+        bridge_modes = 3
     if root.has("description") and not isinstance(root.value["description"], (str, type(None))):
         problems.append(root.problem("'description' must be a text",
                                      "write description: \"what this run is for\"",
@@ -595,11 +605,16 @@ def _damping_override(node: Node | None, bridge, problems) -> None:
                                          "(Hz) and ratios two numbers in (0, 1)",
                                          "write frequencies: [4.0, 40.0], ratios: [0.02, 0.02]"))
             return
-        bridge.rayleigh(frequencies=tuple(f), ratios=tuple(z))
+        try:
+            bridge.rayleigh(frequencies=tuple(f), ratios=tuple(z),
+                            where=(node.file, node.line, node.path))
+        except InputError as exc:      # e.g. ratios that would make α or β negative
+            problems.extend(exc.problems)
     else:
         a = number(node, "alpha", problems, nonneg=True, default=0.0)
         b = number(node, "beta", problems, nonneg=True, default=0.0)
-        bridge.rayleigh(a, b)
+        if a is not None and b is not None:
+            bridge.rayleigh(a, b, where=(node.file, node.line, node.path))
 
 
 # -- one vehicle -------------------------------------------------------------------------------
@@ -727,9 +742,14 @@ def _vehicle_speed(item: Node, problems) -> SpeedLaw | None:
 def _vehicle_direction(item: Node, problems) -> int:
     """``direction``: +1 along the lane (forward, the default) or −1 (reverse)."""
     dnode = item.get("direction")
-    if dnode is None or dnode.value in ("forward", 1, "+1"):
+    if dnode is None:
         return 1
-    if dnode.value in ("reverse", -1, "-1"):
+    value = dnode.value
+    if isinstance(value, bool):        # True == 1 in Python: a flag is no direction
+        value = None
+    if value in ("forward", 1, "+1"):
+        return 1
+    if value in ("reverse", -1, "-1"):
         return -1
     problems.append(dnode.problem(f"direction must be forward or reverse, got {dnode.value!r}",
                                   "write direction: forward (along the lane) or reverse"))
@@ -790,6 +810,19 @@ def _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs
         names.add(out.name)
         bridge_outputs.append(out)
 
+    for key in ("bridge", "points", "body_points"):
+        node = onode.get(key)
+        if node is not None and not node.is_list():
+            problems.append(onode.problem(f"outputs.{key} must be a list of outputs, got "
+                                          f"{type(node.value).__name__}",
+                                          f"write {key}: [{{name: ..., ...}}, ...]", key=key))
+            return
+    vnode = onode.get("vehicle")
+    if vnode is not None and not (vnode.is_list() or vnode.is_map()):
+        problems.append(onode.problem("outputs.vehicle must be an output or a list of them",
+                                      "write vehicle: {name: truck1, dof: tractor.z}",
+                                      key="vehicle"))
+        return
     bnode = onode.get("bridge")
     for k, item in enumerate(bnode.elements() if bnode is not None else []):
         _bridge_output(item, k, bridge, T, lanes, add, problems)
@@ -797,7 +830,6 @@ def _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs
     for item in (pnode.elements() if pnode is not None else []):
         _section_point(item, bridge, T, add, problems)
     by_name = {v.name: i for i, v in enumerate(vehicles)}
-    vnode = onode.get("vehicle")
     items = [] if vnode is None else ([vnode] if vnode.is_map() else list(vnode.elements()))
     for item in items:
         vehicle_outputs.extend(_vehicle_output(item, vehicles, by_name, problems))
