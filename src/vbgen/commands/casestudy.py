@@ -12,6 +12,9 @@ OUTDIR is the study's own: checked before anything runs, it must be new, empty, 
 of this study (resumed); a folder of another vbgen output is replaced only with --overwrite
 (which also starts the study afresh), a non-empty folder vbgen did not write never.
 
+Before the first run, the scenarios of a covering set of the runs (every axis value once) are
+checked as a sweep checks them (docs/sweeps.md, "Checks before the runs").
+
 Exit status: 0 every run complete; 1 some run stopped early; 2 bad input; 130 interrupted
 (Ctrl-C or SIGTERM): the runs done so far are kept, the one interrupted is stored with its
 results so far (marked incomplete) and run again by the next call, which resumes the study.

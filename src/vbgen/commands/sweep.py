@@ -11,6 +11,10 @@ OUTDIR is the sweep's own: checked before anything runs, it must be new, empty, 
 of this sweep (resumed); a folder of another vbgen output is replaced only with --overwrite
 (which also starts this sweep afresh), a non-empty folder vbgen did not write never.
 
+Before the cluster starts, the scenarios of a covering set of runs (every axis value once) and
+the comfort points are checked (vbgen.study.sweep.check_runs); --workers is at most
+max(64, 8 x cores) unless --lift-limits.
+
 Exit status: 0 every run complete; 1 some runs failed or stopped early; 2 bad input; 130
 interrupted (Ctrl-C or SIGTERM): the runs stored so far are kept and the next call resumes.
 """
@@ -29,7 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="address of a running Dask scheduler (tcp://HOST:PORT); default: "
                              "start a local cluster")
     parser.add_argument("--workers", type=int, metavar="N",
-                        help="worker processes of the local cluster (default: one per core)")
+                        help="worker processes of the local cluster (default: one per core; at "
+                             "most 8 per core, at least 64, unless --lift-limits)")
     parser.add_argument("--retries", type=int, metavar="N",
                         help="retries of a failed run (default: the sweep file's, else 2)")
     parser.add_argument("--connect-timeout", type=float, default=5.0, metavar="S",
@@ -120,10 +125,10 @@ def run(args: argparse.Namespace) -> int:
         check(args.outdir, "-o", "sweep", source=args.sweep, overwrite=args.overwrite)
     except InputError as exc:
         problems.extend(exc.problems)
-    if args.workers is not None and args.workers < 1:
-        problems.append(Problem("command line", None, "--workers",
-                                f"--workers must be >= 1 (got {args.workers})",
-                                "give the number of worker processes, e.g. --workers 2"))
+    from ..study.sweep import workers_problem
+
+    if workers_problem(args.workers) is not None:   # below 1, or beyond 8 per core
+        problems.append(workers_problem(args.workers))
     if args.workers is not None and args.scheduler:
         problems.append(Problem("command line", None, "--workers",
                                 "--workers applies to the local cluster only",

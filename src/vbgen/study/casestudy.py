@@ -102,24 +102,18 @@ def study_outputs(data: dict, file: str) -> StudyBase:
 def load_study(path: str | Path):
     """(sweep spec, runs, :class:`StudyBase`) of a study file; InputError with every problem.
 
-    The study file is read by :func:`vbgen.study.sweep.load_sweep`; its base scenario is
-    validated by :func:`vbgen.study.scenario.load_scenario` as ``vbgen simulate`` reads it
-    (from its file when the study names one, so the messages carry the same file and lines).
+    The study file is read by :func:`vbgen.study.sweep.load_sweep`; the scenarios of its runs
+    are checked as a sweep checks them before any run (:func:`vbgen.study.sweep.check_runs`:
+    every axis value once, by :func:`vbgen.study.scenario.load_scenario` as ``vbgen simulate``
+    reads them; a problem of the base scenario at its own file and lines, one an axis value
+    brings at that axis of the study file).
     """
     from . import sweep
-    from .scenario import load_scenario
-    from ..yamlio import load_yaml
 
     spec = sweep.load_sweep(path)
     runs = sweep.expand(spec)
-    scen = load_yaml(path).get("scenario")
-    if isinstance(scen.value, str):
-        scen_file = Path(path).parent / scen.value
-        load_scenario(scen_file, base_dir=spec.base_dir)
-    else:  # inline scenario
-        scen_file = Path(path)
-        load_scenario(spec.base, base_dir=spec.base_dir)
-    return spec, runs, study_outputs(spec.base, str(scen_file))
+    sweep.check_runs(spec, runs, name_sweep=False)   # problems worded as vbgen simulate's
+    return spec, runs, study_outputs(spec.base, spec.base_file or str(path))
 
 
 # ----------------------------------------------------------------------------------------------
@@ -412,6 +406,16 @@ _ROW_OUTPUTS = {
 }
 
 
+def _speed_kmh(rec: dict) -> int | None:
+    """A run's speed in whole km/h: its summary's (:func:`run_scenario` writes it whatever the
+    axis was: speeds, speeds_kmh, or none), else its speed_kmh input; None if neither."""
+    speed = rec["summary"].get("speed_kmh", rec["inputs"].get("speed_kmh"))
+    try:
+        return int(round(float(speed)))
+    except (TypeError, ValueError, OverflowError):
+        return None
+
+
 def table2(records: list[dict], points: list[str]) -> list[dict]:
     """Table 2 rows: per response and speed, mean / std / min / max over the realisations,
     the paper's value and the ratio mean/paper; also the carriageway rx for reference."""
@@ -420,7 +424,7 @@ def table2(records: list[dict], points: list[str]) -> list[dict]:
     for rec in records:
         if rec["status"] != "complete":
             continue
-        by_speed.setdefault(int(round(rec["inputs"]["speed_kmh"])), []).append(rec["summary"]["outputs"])
+        by_speed.setdefault(_speed_kmh(rec), []).append(rec["summary"]["outputs"])
     rows_def = dict(PAPER_TABLE2)
     rows_def["carriageway_rx"] = ("Carriageway rotation rx (not in the paper)", "rad", (None,) * 3)
     rows_def["carriageway_rx_acceleration"] = ("Carriageway rx acceleration (not in the paper)",
@@ -457,7 +461,7 @@ def impact_factors(records: list[dict], point: str = "B") -> list[dict]:
     rows = []
     for k, speed in enumerate(PAPER_SPEEDS_KMH):
         recs = [r for r in records if r["status"] == "complete"
-                and int(round(r["inputs"]["speed_kmh"])) == speed]
+                and _speed_kmh(r) == speed]
         rd = [r["summary"]["outputs"][f"{point}.uz"]["max_abs"] for r in recs]
         rs = [r["summary"]["outputs"][f"{point}.uz.static"]["max_abs"] for r in recs]
         ii = [(a - b) / b for a, b in zip(rd, rs)]
@@ -500,10 +504,10 @@ def table2_markdown(rows: list[dict], impact: list[dict]) -> str:
                      f"{_fmt(r['mean'])} ± {_fmt(r['std'], 2)} ({_fmt(r['min'])} – {_fmt(r['max'])}), "
                      f"{r['n']}{' at ' + r['at'] if r['at'] else ''} | {_fmt(r['paper'])} | "
                      f"{_fmt(r['ratio'], 3)} |")
-    lines += ["", "| impact factor I at B (eq. 37) | speed (km/h) | R_s (m) | R_d (m) | vbgen I mean ± std "
+    lines += ["", "| point (impact factor I, eq. 37) | speed (km/h) | R_s (m) | R_d (m) | vbgen I mean ± std "
               "(min – max) | paper | difference |", "|---|---|---|---|---|---|---|"]
     for r in impact:
-        lines.append(f"| B | {r['speed_kmh']} | {_fmt(r['R_s'])} | {_fmt(r['R_d_mean'])} | "
+        lines.append(f"| {r['point']} | {r['speed_kmh']} | {_fmt(r['R_s'])} | {_fmt(r['R_d_mean'])} | "
                      f"{_fmt(r['I_mean'], 3)} ± {_fmt(r['I_std'], 2)} ({_fmt(r['I_min'], 3)} – "
                      f"{_fmt(r['I_max'], 3)}) | {_fmt(r['I_paper'], 3)} | {_fmt(r['I_difference'], 2)} |")
     return "\n".join(lines) + "\n"
@@ -515,10 +519,13 @@ def write_outputs(outdir: Path, spec, runs, records, datasets, base: StudyBase) 
 
     points = [p[0] for p in base.points]
     rows = table2(records, points)
-    imp = impact_factors(records, "B") + (impact_factors(records, "A") if "A" in points else [])
+    # every section point of the scenario, B first (the paper gives its impact factors at B);
+    # Table 2's text shows the first
+    order = sorted(points, key=lambda p: p != "B")
+    imp = [row for p in order for row in impact_factors(records, p)]
     _write_csv(outdir / "table2.csv", rows)
     _write_csv(outdir / "impact_factors.csv", imp)
-    md = table2_markdown(rows, [r for r in imp if r["point"] == "B"])
+    md = table2_markdown(rows, [r for r in imp if r["point"] == order[0]])
     lifts = [(r.inputs, rec["summary"].get("lift_off_events", 0)) for r, rec in zip(runs, records)
              if rec["status"] == "complete" and rec["summary"].get("lift_off_events")]
     if lifts:

@@ -472,7 +472,10 @@ def _bridge_frequencies(bridge, bridge_modes: int) -> list[float]:
         f_all = np.asarray(res.omega) / (2 * math.pi)
         keep = [k for k, ty in enumerate(res.types) if ty in ("vertical", "torsional")]
         return [float(f_all[k]) for k in (keep or range(len(f_all)))[:bridge_modes]]
-    except Exception:  # a modal failure must not stop a run: the vehicle frequencies decide
+    except (ArithmeticError, np.linalg.LinAlgError, RuntimeError):
+        # the eigen solver did not converge (ARPACK's error is a RuntimeError): the vehicle
+        # frequencies decide the step; a bad model (a mechanism, a limit) is an InputError
+        # and propagates
         return []
 
 

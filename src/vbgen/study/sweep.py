@@ -7,6 +7,8 @@ Stages, one function each:
 2. :func:`expand`: spec → list of :class:`RunSpec` (product of the axes, zipped groups varying
    together), each with its resolved scenario and its run id (a hash of the resolved scenario
    and of the bytes of every file it names, :func:`run_id`).
+   :func:`check_runs`: the scenarios of a covering set of runs (every axis value once,
+   :func:`covering_runs`) through the scenario loader, and the comfort points, before any run.
 3. :func:`run_sweep`: runs the runs not yet complete in OUTDIR on a Dask cluster (a
    LocalCluster it starts — processes, one thread each — or an existing scheduler), stores each
    run as it finishes (``runs/<id>/response.nc``, ``summary.json``, then ``run.json`` last, all
@@ -209,6 +211,10 @@ class SweepSpec:
     retries: int = DEFAULT_RETRIES
     comfort: tuple[ComfortPoint, ...] = ()
     description: str = ""
+    #: the base scenario's file when ``scenario:`` names one (None: inline)
+    base_file: str | None = None
+    #: lines of the sweep file, for messages: "scenario", "axes", "axes.<key>", "comfort[i]"
+    lines: dict = field(default_factory=dict, compare=False)
 
 
 @dataclass(frozen=True)
@@ -448,8 +454,22 @@ def load_sweep(path: str | Path) -> SweepSpec:
 
     problems.raise_if_any()
     assert base is not None
+    scen = root.get("scenario")
+    base_file = str(path.parent / scen.value) if isinstance(scen.value, str) else None
     return SweepSpec(str(path), base, str(Path(base_dir).resolve()), tuple(axes), tuple(groups),
-                     retries, tuple(comfort), description)
+                     retries, tuple(comfort), description, base_file, _sweep_lines(root))
+
+
+def _sweep_lines(root: Node) -> dict[str, int | None]:
+    """Lines of the sweep file's ``scenario``, ``axes``, each axis and each comfort point, for
+    the messages of :func:`check_runs`."""
+    lines: dict[str, int | None] = {key: root.key_line(key) for key in ("scenario", "axes")}
+    an, cn = root.get("axes"), root.get("comfort")
+    for key, node in (an.items() if an is not None else ()):
+        lines[f"axes.{key}"] = node.line
+    for i, item in enumerate(cn.elements() if cn is not None else ()):
+        lines[f"comfort[{i}]"] = item.line
+    return lines
 
 
 def _base_scenario(root: Node, path: Path, problems: ProblemCollector
@@ -642,6 +662,146 @@ def expand(spec: SweepSpec) -> list[RunSpec]:
 
 
 # ----------------------------------------------------------------------------------------------
+# the runs' scenarios, checked before any run starts
+# ----------------------------------------------------------------------------------------------
+def covering_runs(spec: SweepSpec, runs: list[RunSpec]) -> list[tuple[RunSpec, tuple[int, ...]]]:
+    """Runs in which every value of every axis appears at least once: the first run (every zip
+    group at its first value), then per group and per value after its first the run with that
+    group at that value and every other group at its first, so 1 + Σ (group size − 1) runs,
+    not their product. Each with the axes it is there for: every axis for the first run, the
+    group's axes for the others. ``runs`` is :func:`expand`'s list, in its order."""
+    every = tuple(range(len(spec.axes)))
+    sizes = [len(spec.axes[g[0]].values) for g in spec.groups]
+    if not runs or math.prod(sizes) != len(runs):
+        return [(r, every) for r in runs[:1]]
+    cover = [(runs[0], every)]
+    stride = len(runs)
+    for group, size in zip(spec.groups, sizes):
+        stride //= size          # expand's product: the last group varies fastest
+        cover += [(runs[j * stride], group) for j in range(1, size)]
+    return cover
+
+
+def check_runs(spec: SweepSpec, runs: list[RunSpec], *, name_sweep: bool = True) -> None:
+    """Check the scenarios of :func:`covering_runs` in this process, before any run starts, with
+    the loader each run calls (``load_scenario(run.scenario, base_dir=...)``, as
+    ``vbgen.simulate`` does: it compiles the vehicles into the cache and loads the bridge once,
+    so the runs after the first cost little), and the comfort points against the vehicles of the
+    first run. InputError with every problem: one of the base scenario itself at the base
+    scenario's file and line; one that an axis value brings at that axis in the sweep file,
+    naming the value, with the scenario's message. A problem that only one combination of
+    values of two groups has is not seen here: that run fails as it runs (docs/sweeps.md).
+    ``name_sweep=False``: the base scenario's problems exactly as ``vbgen simulate`` prints
+    them (``vbgen casestudy``), without saying they are the base of the sweep file."""
+    from .scenario import load_scenario
+
+    cover = covering_runs(spec, runs)
+    problems: list[Problem] = []
+    seen: set[tuple] = set()
+    first = None
+    for run, varied in cover:
+        try:
+            scenario = load_scenario(run.scenario, base_dir=spec.base_dir)
+        except InputError as exc:
+            if run is cover[0][0]:
+                _raise_if_base_is_wrong(spec, name_sweep)
+            for p in exc.problems:
+                if (p.file, p.key, p.message) not in seen:   # the same first value again
+                    seen.add((p.file, p.key, p.message))
+                    problems.append(_axis_problem(spec, run, varied, p))
+            continue
+        if run is cover[0][0]:
+            first = scenario
+    if first is not None and spec.comfort:
+        problems += _comfort_problems(spec, first)
+    if problems:
+        raise InputError(problems)
+
+
+def _raise_if_base_is_wrong(spec: SweepSpec, name_sweep: bool = True) -> None:
+    """InputError with the base scenario's own problems, at its file and lines (an inline one
+    at the sweep file's ``scenario:``), if the base scenario alone is invalid."""
+    from .scenario import load_scenario
+
+    try:
+        load_scenario(spec.base_file or spec.base, base_dir=spec.base_dir)
+    except InputError as exc:
+        out = []
+        for p in exc.problems:
+            if p.file == "<scenario>":      # inline: in the sweep file
+                out.append(Problem(spec.file, spec.lines.get("scenario"),
+                                   f"scenario.{p.key}" if p.key else "scenario",
+                                   f"{p.message} (in the base scenario)", p.fix))
+            elif not name_sweep:
+                out.append(p)
+            else:
+                what = ("" if p.file == spec.base_file else
+                        f"read for {spec.base_file or 'the scenario'}, ")
+                out.append(Problem(p.file, p.line, p.key,
+                                   f"{p.message} ({what}the base scenario of {spec.file})", p.fix))
+        raise InputError(out) from None
+
+
+def _related(path: str, key: str) -> bool:
+    """True if the field paths ``path`` and ``key`` are equal or one lies inside the other."""
+    short, long = sorted((path, key), key=len)
+    return bool(short) and (long == short or long.startswith((short + ".", short + "[")))
+
+
+def _axis_problem(spec: SweepSpec, run: RunSpec, varied: tuple[int, ...], p: Problem) -> Problem:
+    """A problem of a run's scenario, at the sweep file's line of the axis that brings it: among
+    the axes the run is there for (``varied``), the ones whose field the problem is about, else
+    all of them; the text names their values and gives the scenario's own message."""
+    hit = [i for i in varied if any(_related(format_path(path), p.key)
+                                    for path in spec.axes[i].paths)]
+    named = hit or list(varied)
+    axis = spec.axes[named[0]]
+    values = ", ".join(f"{spec.axes[i].key} = {run.inputs[spec.axes[i].label]!r}" for i in named)
+    where = p.file
+    if where == "<scenario>":
+        base = spec.base_file or f"the scenario of {spec.file}"
+        where = f"{base} (with the axis values)"
+    if p.line is not None:
+        where += f":{p.line}"
+    key = f" [{p.key}]" if p.key else ""
+    return Problem(spec.file, spec.lines.get(f"axes.{axis.key}", spec.lines.get("axes")),
+                   f"axes.{axis.key}",
+                   f"with {values} the run's scenario is invalid: {where}:{key} {p.message}",
+                   p.fix)
+
+
+def _comfort_problems(spec: SweepSpec, scenario: Any) -> list[Problem]:
+    """The comfort points checked against the scenario's vehicles as each run's comfort is
+    computed from ``vbgen.simulate``'s dataset (:func:`vbgen.study.comfort.body_point_acceleration`:
+    the vehicle, a body with recorded DOFs, its CG for ``at``), without making a dataset."""
+    from .comfort import _vehicle_of
+    from .scenario import recorded_dofs
+
+    labels = [f"{v.name}/{d}" for v in scenario.vehicles for d in recorded_dofs(v)]
+    cgs = {f"{v.name}/{b}" for v in scenario.vehicles for b in (v.body_cg or {})}
+    have = "; ".join(f"{v.name}: " + ", ".join(sorted({d.split(".")[0] for d in recorded_dofs(v)}))
+                     for v in scenario.vehicles)
+    problems = []
+    for i, point in enumerate(spec.comfort):
+        try:
+            vehicle = _vehicle_of(labels, point.vehicle, "accelerations")
+            if not any(lab.startswith(f"{vehicle}/{point.body}.") for lab in labels):
+                raise ValueError(f"vehicle {vehicle!r} has no body {point.body!r}")
+            if point.at is not None and f"{vehicle}/{point.body}" not in cgs:
+                raise ValueError(f"the vehicle module gives no CG of {vehicle}/{point.body} for "
+                                 "'at' (an older generated module: compile it again, or give "
+                                 "offset_from_cg)")
+        except ValueError as exc:
+            problems.append(Problem(
+                spec.file, spec.lines.get(f"comfort[{i}]"), f"comfort[{i}]",
+                f"comfort point {point.name!r}: {exc} (the vehicles of the first run and their "
+                f"bodies: {have})",
+                "give body: a body of the vehicle, and vehicle: its name when the scenario has "
+                "several"))
+    return problems
+
+
+# ----------------------------------------------------------------------------------------------
 # one run (on a worker)
 # ----------------------------------------------------------------------------------------------
 def simulate_run(scenario: dict, base_dir: str) -> Any:
@@ -650,6 +810,13 @@ def simulate_run(scenario: dict, base_dir: str) -> Any:
     import vbgen
 
     return vbgen.simulate(scenario, base_dir=base_dir, progress=False)
+
+
+def _reads_vbgen_scenarios(run_fn: RunFn) -> bool:
+    """True for vbgen's own run functions (:func:`simulate_run`, ``casestudy.case_run``): they
+    read the run's scenario with ``load_scenario``, so :func:`check_runs` checks what they
+    read. A run function of the user's may take any scenario dict: not checked."""
+    return str(getattr(run_fn, "__module__", "") or "").startswith("vbgen.")
 
 
 def _check_default_run_fn() -> None:
@@ -901,6 +1068,36 @@ class _Progress:
 # ----------------------------------------------------------------------------------------------
 # cluster
 # ----------------------------------------------------------------------------------------------
+def max_workers() -> int:
+    """The most worker processes a local cluster may start: 8 per core, at least 64 (more
+    only share the cores and each takes its own memory); ``--lift-limits`` lifts it."""
+    import os
+
+    return max(64, 8 * (os.cpu_count() or 1))
+
+
+def workers_problem(workers: int | None) -> Problem | None:
+    """The problem with a number of local workers (``--workers``), or None: below 1, or
+    beyond :func:`max_workers` unless the limits are lifted (:mod:`vbgen.limits`)."""
+    from .. import limits
+
+    if workers is None:
+        return None
+    if workers < 1:
+        return Problem("command line", None, "--workers", f"--workers must be >= 1 (got {workers})",
+                       "give the number of worker processes, e.g. --workers 2")
+    if workers > max_workers() and not limits.lifted():
+        import os
+
+        return Problem("command line", None, "--workers",
+                       f"--workers {workers} is beyond {max_workers()} worker processes (8 per "
+                       f"core of this machine's {os.cpu_count() or 1}, at least 64): each is a "
+                       "process with its own memory, sharing the same cores",
+                       f"give at most {max_workers()} (the default is one per core); to start "
+                       "that many on purpose, give --lift-limits")
+    return None
+
+
 @contextmanager
 def dask_client(scheduler: str | None = None, workers: int | None = None, *,
                 connect_timeout: float = 5.0, allowed_failures: int = DEFAULT_RETRIES
@@ -932,6 +1129,9 @@ def dask_client(scheduler: str | None = None, workers: int | None = None, *,
         finally:
             client.close()
         return
+    problem = workers_problem(workers)
+    if problem is not None:
+        raise InputError(problem)
     n = workers or os.cpu_count() or 1
     # worker-saturation 1.0: a worker holds only the run it executes. With Dask's default
     # (1.1, so two runs on a one-thread worker) a run queued on a worker that another run
@@ -961,8 +1161,9 @@ class SweepReport:
     ran: int = 0
     failed: list[dict] = field(default_factory=list)
     incomplete: list[dict] = field(default_factory=list)
-    #: wall-clock seconds: "cluster" (start or connect), "runs" (first submit to last run
-    #: stored), "statistics" (tables, statistics and plots)
+    #: wall-clock seconds: "check" (the scenarios checked before any run, :func:`check_runs`),
+    #: "cluster" (start or connect), "runs" (first submit to last run stored), "statistics"
+    #: (tables, statistics and plots)
     timings: dict[str, float] = field(default_factory=dict)
 
     @property
@@ -982,6 +1183,9 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
     sweep's folder, resumed; ``overwrite`` starts afresh (deletes it first) and is needed to
     replace another vbgen output; a non-empty folder vbgen did not write is refused
     (InputError), before anything runs.
+
+    With vbgen's own run function the runs' scenarios are checked first (:func:`check_runs`:
+    InputError before the cluster starts and anything is written).
 
     ``run_fn(scenario_dict, base_dir)`` defaults to :func:`simulate_run`. ``client`` is an
     existing distributed.Client (then ``scheduler``/``workers`` are not used). A run that
@@ -1007,12 +1211,16 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
             records[r.run_id] = rec
     skipped = len(records)
     todo = [r for r in runs if r.run_id not in records]
+    timings: dict[str, float] = {}
+    if todo and _reads_vbgen_scenarios(run_fn):
+        t_check = time.perf_counter()
+        check_runs(spec, runs)      # before the cluster starts and anything is written
+        timings["check"] = time.perf_counter() - t_check
     # Connect (or start the local cluster) before writing anything, so a bad --scheduler
     # leaves OUTDIR as it was.
     manager = (_nullcontext(client) if client is not None or not todo else
                dask_client(scheduler, workers, connect_timeout=connect_timeout,
                            allowed_failures=retries))
-    timings: dict[str, float] = {}
     t0 = time.perf_counter()
     with manager as cl:
         t1 = time.perf_counter()
