@@ -23,6 +23,9 @@ import threading
 from . import __version__
 from .errors import InputError, VbgenError
 
+#: At most this many problems are printed (then their count).
+MAX_PRINTED_PROBLEMS = 200
+
 #: Sub-commands in the order ``vbgen --help`` lists them.
 COMMANDS = ("compile", "modes", "roughness", "simulate", "verify", "sweep", "casestudy")
 
@@ -113,9 +116,13 @@ def _run(args) -> int:
     try:
         return int(args._run(args) or 0)
     except InputError as exc:
-        for problem in exc.problems:
+        # a hostile file can hold millions of mistakes: the first ones say what is wrong
+        for problem in exc.problems[:MAX_PRINTED_PROBLEMS]:
             print(f"error: {problem}", file=sys.stderr)
         count = len(exc.problems)
+        if count > MAX_PRINTED_PROBLEMS:
+            print(f"error: ... and {count - MAX_PRINTED_PROBLEMS} more problems of the same "
+                  "input (fix these first)", file=sys.stderr)
         print(f"vbgen {args.command}: {count} problem{'s' if count != 1 else ''} found; "
               "nothing was written.", file=sys.stderr)
         return 2

@@ -10,15 +10,18 @@ key is an error.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import operator
+from collections.abc import Mapping
+from dataclasses import MISSING, dataclass, field, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator, NamedTuple
 
 import numpy as np
 
+from .. import limits
 from ..errors import ProblemCollector
 from ..validate import boolean, is_number, number, unknown_keys, vector
-from ..yamlio import Node, load_yaml
+from ..yamlio import Node, gc_paused, load_yaml
 
 DIRS = ("ux", "uy", "uz", "rx", "ry", "rz")
 
@@ -30,9 +33,10 @@ TOP_KEYS_MM = {"name", "description", "type", "mass", "stiffness", "dof_map", "n
 ELEMENT_TYPES = ("beam", "truss", "cable", "spring")
 
 
-@dataclass(frozen=True)
-class Where:
-    """Location of an item in the file, for error messages raised by later stages."""
+class Where(NamedTuple):
+    """Location of an item in the file, for error messages raised by later stages (a named
+    tuple, not a frozen dataclass: a big model makes one per element entry, and a tuple is
+    made in 0.6 of the time)."""
 
     line: int | None
     key: str
@@ -135,8 +139,11 @@ def _is_id(v: Any) -> bool:
 
 def load_spec(path: str | Path) -> BridgeSpec:
     """Read and validate a bridge YAML file; raise :class:`InputError` with every problem."""
-    root = load_yaml(path)
-    return parse_spec(root, Path(path).resolve().parent)
+    # no cyclic garbage collection while reading: the document and the spec are millions of
+    # containers and no cycles for a big model, and each full pass over them found nothing
+    with gc_paused():
+        root = load_yaml(path)
+        return parse_spec(root, Path(path).resolve().parent)
 
 
 def parse_spec(root: Node, base_dir: Path) -> BridgeSpec:
@@ -210,10 +217,9 @@ def _parse_frame(root: Node, spec: BridgeSpec, pc: ProblemCollector) -> None:
 
     materials = _parse_materials(root.get("materials"), pc)
     sections = _parse_sections(root.get("sections"), materials, spec.dimension, pc)
-    _parse_nodes(root.get("nodes"), spec, pc)
+    known = _parse_nodes(root.get("nodes"), spec, pc)    # node key → row
     if root.get("nodes") is None:
         pc.problems.append(root.problem("missing key 'nodes'", "add a 'nodes:' list of [id, x, y, z]"))
-    known = set(spec.node_keys)
     els = root.get("elements")
     if els is not None:   # optional: a model of lumped masses on springs needs none
         _parse_elements(els, spec, sections, materials, known, lumped_default, pc)
@@ -228,6 +234,7 @@ def _parse_frame(root: Node, spec: BridgeSpec, pc: ProblemCollector) -> None:
             unknown_keys(deck, {"nodes"}, pc.problems, "deck")
             dn = deck.get("nodes")
             ids = _id_list(dn, pc, "deck.nodes") if dn is not None else []
+            _check_listed(len(ids), deck, "ids in 'deck.nodes'", pc)
             for i in ids:
                 if _key(i) not in known:
                     pc.problems.append(dn.problem(f"deck node {i!r} is not defined in 'nodes'",
@@ -317,19 +324,102 @@ def _id_list(node: Node, pc: ProblemCollector, what: str) -> list:
     return list(node.value)
 
 
-def _parse_nodes(node: Node | None, spec: BridgeSpec, pc: ProblemCollector) -> None:
+def _parse_nodes(node: Node | None, spec: BridgeSpec, pc: ProblemCollector) -> dict[str, int]:
+    """The ``nodes:`` list → ``spec.node_ids``, ``node_keys``, ``xyz``, ``node_where``; the
+    map node key → row (the last row of a repeated id, which is reported)."""
     if node is None:
-        return
+        return {}
     if not node.is_list():
         pc.problems.append(node.problem("'nodes' must be a list", "write nodes: [[1, 0.0, 0.0, 0.0], ...]"))
-        return
-    ncoord = 3 if spec.dimension == 3 else None
+        return {}
+    rows = _node_rows_fast(node.value, spec.dimension)
+    if rows is None:
+        rows = _node_rows(node, spec, pc)
+    ids, xyz, row_item = rows
+    problem = limits.exceeded("nodes", len(ids), file=node.file, line=node.line, key=node.path)
+    if problem is not None:   # rows written out, each within the limit of the YAML reader
+        pc.problems.append(problem)
+        pc.raise_if_any()
+    keys = list(map(_key, ids))
+    index = {k: i for i, k in enumerate(keys)}
+    lines = getattr(node.value, "item_lines", None)
+    if lines is None:
+        lines = [node.item_line(i) for i in range(len(node.value))]
+    spec.node_where = _NodeWhere(lines, node.path, row_item, index)
+    if len(index) != len(keys):
+        seen: set[str] = set()
+        for i, k in zip(ids, keys):
+            if k in seen:
+                w = spec.node_where[k]
+                pc.add(w.line, w.key, f"node id {i!r} is defined more than once", "give every node a unique id")
+            seen.add(k)
+    spec.node_ids = tuple(ids)
+    spec.node_keys = tuple(keys)
+    spec.xyz = xyz
+    if spec.dimension == 2 and len(ids):
+        ys = spec.xyz[:, 1]
+        if np.ptp(ys) > 1e-9 * max(1.0, np.abs(spec.xyz).max()):
+            pc.problems.append(node.problem("a 2D model must lie in one X–Z plane (all y equal)",
+                                            "give every node the same y, or use dimension: 3"))
+    return index
+
+
+class _NodeWhere(Mapping):
+    """node key → :class:`Where` of the item that defines it, made when asked for: a big
+    model has 10⁵ nodes and a message names a few (a read-only mapping, like the dict it
+    stands for)."""
+
+    def __init__(self, lines: list, path: str, row_item: list[int] | None, index: dict[str, int]):
+        self._lines, self._path, self._row_item, self._index = lines, path, row_item, index
+
+    def __getitem__(self, key: str) -> Where:
+        row = self._index[key]
+        item = row if self._row_item is None else self._row_item[row]
+        return Where(self._lines[item], f"{self._path}[{item}]")
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._index)
+
+    def __len__(self) -> int:
+        return len(self._index)
+
+
+_NUMBER_TYPES = frozenset({int, float})
+
+
+def _node_rows_fast(values: list, dim: int) -> tuple[list, np.ndarray, None] | None:
+    """(ids, xyz, None) if every item is ``[id, x, y, z]`` (or ``[id, x, z]`` in 2D) of plain
+    ints, floats and texts with finite coordinates; else None (then :func:`_node_rows`
+    checks item by item). One pass and one array instead of a cursor per value."""
+    num = _NUMBER_TYPES
+    if dim == 3:
+        for v in values:
+            if not (type(v) is list and len(v) == 4 and type(v[1]) in num and type(v[2]) in num
+                    and type(v[3]) in num and (type(v[0]) is int or (type(v[0]) is str and v[0]))):
+                return None
+        xyz = np.array([v[1:] for v in values], float).reshape(-1, 3)
+    else:
+        for v in values:
+            if not (type(v) is list and len(v) in (3, 4) and all(type(x) in num for x in v[1:])
+                    and (type(v[0]) is int or (type(v[0]) is str and v[0]))):
+                return None
+        xyz = np.array([v[1:] if len(v) == 4 else (v[1], 0.0, v[2]) for v in values],
+                       float).reshape(-1, 3)
+    if not np.isfinite(xyz).all():
+        return None
+    return [v[0] for v in values], xyz, None
+
+
+def _node_rows(node: Node, spec: BridgeSpec, pc: ProblemCollector) -> tuple[list, np.ndarray, list[int]]:
+    """(ids, xyz, item of each row) of a ``nodes:`` list, item by item: rows, generators, and
+    a problem for anything else."""
     ids: list = []
     coords: list = []
-    for item in node.elements():
+    row_item: list[int] = []
+    for n_item, item in enumerate(node.elements()):
         v = item.value
         if isinstance(v, list):
-            ok = len(v) in ((4,) if ncoord == 3 else (3, 4)) and _is_id(v[0]) and all(is_number(x) for x in v[1:])
+            ok = len(v) in ((4,) if spec.dimension == 3 else (3, 4)) and _is_id(v[0]) and all(is_number(x) for x in v[1:])
             if not ok:
                 fix = "write [id, x, y, z]" if spec.dimension == 3 else "write [id, x, z] or [id, x, y, z]"
                 pc.problems.append(item.problem(f"a node must be [id, coordinates...], got {item.plain()!r}", fix))
@@ -339,48 +429,48 @@ def _parse_nodes(node: Node | None, spec: BridgeSpec, pc: ProblemCollector) -> N
                 xyz = [xyz[0], 0.0, xyz[1]]
             ids.append(v[0])
             coords.append(xyz)
-            spec.node_where[_key(v[0])] = Where(item.line, item.path)
+            row_item.append(n_item)
         elif isinstance(v, dict):
-            unknown_keys(item, {"id_range", "from", "to"}, pc.problems, "a node generator")
-            rng = item.get("id_range")
-            a = vector(item.get("from"), 3, pc.problems, "'from'")
-            b = vector(item.get("to"), 3, pc.problems, "'to'")
-            if rng is None or not (isinstance(rng.value, list) and len(rng.value) == 2
-                                   and all(_is_int(x) for x in rng.value)
-                                   and rng.value[1] > rng.value[0]):
-                pc.problems.append(item.problem("a node generator needs id_range: [first, last] (integers, last > first)",
-                                                "write {id_range: [1, 21], from: [0, 0, 0], to: [20, 0, 0]}"))
-                continue
-            if a is None or b is None:
-                if item.get("from") is None or item.get("to") is None:
-                    pc.problems.append(item.problem("a node generator needs 'from' and 'to' points",
-                                                    "write from: [x, y, z], to: [x, y, z]"))
-                continue
-            first, last = rng.value
-            t = np.linspace(0.0, 1.0, last - first + 1)
-            pts = np.asarray(a)[None] + t[:, None] * (np.asarray(b) - np.asarray(a))[None]
-            for i, p in zip(range(first, last + 1), pts):
-                ids.append(i)
-                coords.append(list(p))
-                spec.node_where[_key(i)] = Where(item.line, item.path)
+            pts = _node_generator(item, len(ids), pc)
+            if pts is not None:
+                first, pts = pts
+                ids.extend(range(first, first + len(pts)))
+                coords.extend(pts.tolist())
+                row_item.extend([n_item] * len(pts))
         else:
             pc.problems.append(item.problem(f"a node must be [id, x, y, z], got {item.plain()!r}",
                                             "write [id, x, y, z]"))
-    seen: dict[str, int] = {}
-    for i in ids:
-        k = _key(i)
-        if k in seen:
-            w = spec.node_where[k]
-            pc.add(w.line, w.key, f"node id {i!r} is defined more than once", "give every node a unique id")
-        seen[k] = 1
-    spec.node_ids = tuple(ids)
-    spec.node_keys = tuple(_key(i) for i in ids)
-    spec.xyz = np.array(coords, float).reshape(-1, 3)
-    if spec.dimension == 2 and len(coords):
-        ys = spec.xyz[:, 1]
-        if np.ptp(ys) > 1e-9 * max(1.0, np.abs(spec.xyz).max()):
-            pc.problems.append(node.problem("a 2D model must lie in one X–Z plane (all y equal)",
-                                            "give every node the same y, or use dimension: 3"))
+    return ids, np.array(coords, float).reshape(-1, 3), row_item
+
+
+def _node_generator(item: Node, so_far: int, pc: ProblemCollector) -> tuple[int, np.ndarray] | None:
+    """(first id, points) of a node generator ``{id_range: [first, last], from:, to:}`` after
+    ``so_far`` nodes, or None after a problem (one is a model beyond the ``nodes`` limit)."""
+    unknown_keys(item, {"id_range", "from", "to"}, pc.problems, "a node generator")
+    rng = item.get("id_range")
+    a = vector(item.get("from"), 3, pc.problems, "'from'")
+    b = vector(item.get("to"), 3, pc.problems, "'to'")
+    if rng is None or not (isinstance(rng.value, list) and len(rng.value) == 2
+                           and all(_is_int(x) for x in rng.value)
+                           and rng.value[1] > rng.value[0]):
+        pc.problems.append(item.problem("a node generator needs id_range: [first, last] (integers, last > first)",
+                                        "write {id_range: [1, 21], from: [0, 0, 0], to: [20, 0, 0]}"))
+        return None
+    if a is None or b is None:
+        if item.get("from") is None or item.get("to") is None:
+            pc.problems.append(item.problem("a node generator needs 'from' and 'to' points",
+                                            "write from: [x, y, z], to: [x, y, z]"))
+        return None
+    first, last = rng.value
+    # the size is checked before anything of that size exists: id_range [1, 2e8] is 14 bytes
+    before = f", after {so_far} nodes before it" if so_far else ""
+    problem = limits.exceeded("nodes", so_far + last - first + 1, file=item.file, line=rng.line,
+                              key=rng.path, what=f"ids {first} to {last}{before}")
+    if problem is not None:   # nothing else of the file matters then
+        pc.problems.append(problem)
+        pc.raise_if_any()
+    t = np.linspace(0.0, 1.0, last - first + 1)
+    return first, np.asarray(a)[None] + t[:, None] * (np.asarray(b) - np.asarray(a))[None]
 
 
 _ELEMENT_KEYS = {"id", "type", "nodes", "chain", "section", "orientation", "theory", "mass",
@@ -394,27 +484,86 @@ class _ElementContext:
     spec: BridgeSpec
     sections: dict
     materials: dict
-    known: set
+    known: dict
     lumped_default: bool
     pc: ProblemCollector
     index: dict[str, int] = field(default_factory=dict)
     seen_ids: set[str] = field(default_factory=set)
+    planned: int = 0        # elements the entries read so far make (the ``elements`` limit)
 
 
-def _parse_elements(node: Node, spec: BridgeSpec, sections: dict, materials: dict, known: set,
+def _parse_elements(node: Node, spec: BridgeSpec, sections: dict, materials: dict, known: dict,
                     lumped_default: bool, pc: ProblemCollector) -> None:
-    """The ``elements:`` list → ``spec.elements`` (one ElementSpec per consecutive node pair)."""
+    """The ``elements:`` list → ``spec.elements`` (one ElementSpec per consecutive node pair).
+
+    An entry is checked in full by :func:`_parse_element`. A big model repeats a few kinds of
+    entry that differ only in ``id`` and ``nodes``: once an entry of a kind (its other keys
+    and values, with their types) passed without a problem, the next ones of that kind reuse
+    its checked values, and only their ids and nodes are checked, in one vectorised pass
+    (:class:`_Batch`), with the same messages in the same order.
+    """
     if not node.is_list():
         pc.problems.append(node.problem("'elements' must be a list", "write elements: [{type: beam, nodes: [1, 2], section: deck}]"))
         return
-    ctx = _ElementContext(spec, sections, materials, known, lumped_default, pc,
-                          index={k: i for i, k in enumerate(spec.node_keys)})
-    for n_item, item in enumerate(node.elements()):
-        _parse_element(item, n_item, ctx)
+    ctx = _ElementContext(spec, sections, materials, known, lumped_default, pc, index=known)
+    batch = _Batch(node, ctx)
+    checked: dict[tuple, tuple] = {}
+    getters: dict[tuple, Any] = {}
+    for n_item, item in enumerate(node.value):
+        kind = _entry_kind(item, getters)
+        common = checked.get(kind) if kind is not None else None
+        if common is not None:
+            batch.add(n_item, item, common)
+            continue
+        batch.flush()   # keeps the file order of elements and messages
+        before = len(pc.problems)
+        entry = Node(node.file, item, node.child_path(n_item), node.item_line(n_item))
+        common = _parse_element(entry, n_item, ctx)
+        if kind is not None and common is not None and len(pc.problems) == before:
+            checked[kind] = common
+    batch.flush()
 
 
-def _parse_element(item: Node, n_item: int, ctx: _ElementContext) -> None:
-    """One entry of ``elements:``; a list of nodes or a chain gives ids ``<id>.1``, ``<id>.2``…"""
+_PLAIN_TYPES = frozenset({str, int, float, bool, type(None)})
+
+
+def _entry_kind(item: Any, getters: dict) -> tuple | None:
+    """What an element entry is apart from its ``id`` and ``nodes``: its other keys with their
+    values and types (``true`` and ``1`` differ), or None for an entry :class:`_Batch` does
+    not take (no ``nodes``, a chain, a spring, a value that is not a plain scalar or a list of
+    them). ``getters``: entry keys → a getter of the other values (kept by the caller)."""
+    if not isinstance(item, dict) or "nodes" not in item or "chain" in item or item.get("type") == "spring":
+        return None
+    keys = tuple(item)
+    getter = getters.get(keys)
+    if getter is None:
+        # "nodes" twice first, then cut: an itemgetter of one key gives a value, not a tuple
+        others = [k for k in keys if k != "id" and k != "nodes"]
+        getter = getters[keys] = operator.itemgetter("nodes", "nodes", *others)
+    values = getter(item)[2:]
+    types = tuple(map(type, values))
+    if not _PLAIN_TYPES.issuperset(types):
+        if not all(t in _PLAIN_TYPES or t is list for t in types):
+            return None
+        inner = tuple(tuple(map(type, v)) for v in values if type(v) is list)
+        if not all(_PLAIN_TYPES.issuperset(t) for t in inner):
+            return None
+        values = tuple(_exact(v) if type(v) is list else v for v in values)
+        types = (types, inner)
+    if float in types:
+        values = tuple(v.hex() if type(v) is float else v for v in values)
+    return keys, types, values
+
+
+def _exact(values: list) -> tuple:
+    """A list as a key that tells -0.0 from 0.0 (equal, yet kept as given)."""
+    return tuple(v.hex() if type(v) is float else v for v in values)
+
+
+def _parse_element(item: Node, n_item: int, ctx: _ElementContext) -> tuple[dict, Any] | None:
+    """One entry of ``elements:``; a list of nodes or a chain gives ids ``<id>.1``, ``<id>.2``….
+    Returns the checked values its elements share and its orientation vector (for
+    :class:`_Batch`), or None for an entry that ended early or is a spring."""
     pc, spec = ctx.pc, ctx.spec
     if not item.is_map():
         pc.problems.append(item.problem("an element must be a mapping", "write {type: beam, nodes: [1, 2], section: deck}"))
@@ -428,9 +577,9 @@ def _parse_element(item: Node, n_item: int, ctx: _ElementContext) -> None:
         return
     eid = item.get("id")
     base_id = _key(eid.value) if eid is not None else f"e{n_item + 1}"
-    found = _element_pairs(item, kind, ctx.known, pc)
+    found = _element_pairs(item, kind, ctx)
     if found is None:
-        return
+        return None
     pairs, ref = found
     deck = _flag(item, "deck", False, pc, "write deck: true")
     if kind == "spring":
@@ -438,31 +587,33 @@ def _parse_element(item: Node, n_item: int, ctx: _ElementContext) -> None:
         e = ElementSpec(id=base_id, kind="spring", nodes=(_key(pairs[0][0]), _key(pairs[0][1])),
                         section=None, where=where, k=ks or (0.0,) * 6)
         _add_element(spec, e, ctx.seen_ids, pc)
-        return
+        return None
     resolved = _element_section(item, kind, ctx)
     if resolved is None:
-        return
+        return None
     sname, sec, mat, vals = resolved
     beam = _beam_options(item, kind, sec, mat, sname, spec.dimension, pc)
     if beam is None:
-        return
+        return None
     orient, timo = beam
     lumped = _mass_option(item, ctx.lumped_default, pc)
     prestress = _prestress(item, kind, vals, pc)
     if prestress is None:
-        return
+        return None
     tension, stress, ernst = prestress
     common = dict(kind=kind, section=sname, where=where, deck=deck, timoshenko=bool(timo),
                   lumped=lumped, tension=tension, stress=stress, ernst=ernst, **vals)
     _add_segments(item, ref, base_id, pairs, orient, common, ctx)
+    return common, orient
 
 
-def _element_pairs(item: Node, kind: str, known: set, pc: ProblemCollector
+def _element_pairs(item: Node, kind: str, ctx: _ElementContext
                    ) -> tuple[list[tuple[Any, Any]], Node] | None:
     """The node pairs of an element entry and the node that gave them: ``nodes: [a, b]`` (a
     longer list → a chain) or ``chain: [first, last]`` of integer ids; None after a problem
     that ends the entry (a bad id list leaves no pairs but lets the entry's other keys be
-    checked)."""
+    checked). A chain beyond the ``elements`` limit ends the reading, before it is made."""
+    known, pc = ctx.known, ctx.pc
     nn, ch = item.get("nodes"), item.get("chain")
     if (nn is None) == (ch is None):
         pc.problems.append(item.problem("an element needs exactly one of 'nodes' or 'chain'",
@@ -477,6 +628,7 @@ def _element_pairs(item: Node, kind: str, known: set, pc: ProblemCollector
                 pc.problems.append(nn.problem("a spring element joins exactly 2 nodes", "write nodes: [a, b]"))
             return None
         pairs = list(zip(lst[:-1], lst[1:]))
+        _check_planned(ctx, len(pairs), nn, f"a list of {len(lst)} nodes")
         ref = nn
     else:
         v = ch.value
@@ -484,6 +636,7 @@ def _element_pairs(item: Node, kind: str, known: set, pc: ProblemCollector
                 and v[1] != v[0]):
             pc.problems.append(ch.problem("'chain' must be [first, last] integer node ids", "write chain: [1, 21]"))
             return None
+        _check_planned(ctx, abs(v[1] - v[0]), ch, f"chain {v[0]} to {v[1]}")
         step = 1 if v[1] > v[0] else -1
         seq = list(range(v[0], v[1] + step, step))
         pairs = list(zip(seq[:-1], seq[1:]))
@@ -494,6 +647,160 @@ def _element_pairs(item: Node, kind: str, known: set, pc: ProblemCollector
                                        "define the node(s) or correct the id(s)"))
         return None
     return pairs, ref
+
+
+def _check_planned(ctx: _ElementContext, more: int, where: Node, what: str) -> None:
+    """Count ``more`` elements; beyond the ``elements`` limit, raise (with the problems so
+    far) before any of them is made."""
+    ctx.planned += more
+    before = f", after {ctx.planned - more} elements before it" if ctx.planned > more else ""
+    problem = limits.exceeded("elements", ctx.planned, file=where.file, line=where.line,
+                              key=where.path, what=f"{what}{before}")
+    if problem is not None:
+        ctx.pc.problems.append(problem)
+        ctx.pc.raise_if_any()
+
+
+class _Batch:
+    """Entries of ``elements:`` whose other keys were checked on an earlier entry of the same
+    kind (:func:`_entry_kind`): their ids and node lists are checked one by one, the lengths
+    and orientations of all their segments at once (numpy), and the messages and elements
+    come out in file order, as :func:`_parse_element` would give them."""
+
+    def __init__(self, node: Node, ctx: _ElementContext):
+        self.node, self.ctx = node, ctx
+        self.entries: list[tuple[int, tuple[dict, Any]]] = []
+        self.pairs: list[tuple] = []        # (entry position, segment id, a, b, key a, key b)
+        self.problems: dict[int, object] = {}   # entry position → message about its nodes
+
+    def add(self, n_item: int, item: dict, common: tuple[dict, Any]) -> None:
+        """Queue entry ``n_item`` (``common``: the checked values of its kind) and its
+        segments (a wrong node list: its message, as :func:`_element_pairs` words it)."""
+        pos = len(self.entries)
+        self.entries.append((n_item, common))
+        lst = item["nodes"]
+        base = _key(item["id"]) if "id" in item else f"e{n_item + 1}"
+        if type(lst) is list and len(lst) == 2:     # the usual entry, without a loop
+            a, b = lst
+            ka, kb = str(a), str(b)
+            known = self.ctx.known
+            if ((type(a) is int or (type(a) is str and a)) and (type(b) is int or (type(b) is str and b))
+                    and ka in known and kb in known):
+                self.pairs.append((pos, base, a, b, ka, kb))
+                return
+        problem, segments = self._entry_pairs(n_item, lst, base)
+        if problem is not None:
+            self.problems[pos] = problem
+        self.pairs.extend((pos, *segment) for segment in segments)
+
+    def entry(self, n_item: int) -> Node:
+        """The cursor of entry ``n_item``, for a message."""
+        return Node(self.node.file, self.node.value[n_item], self.node.child_path(n_item),
+                    self.node.item_line(n_item))
+
+    def flush(self) -> None:
+        """Check the queued entries and add their elements."""
+        if not self.entries:
+            return
+        entries, pairs, problems = self.entries, self.pairs, self.problems
+        self.entries, self.pairs, self.problems = [], [], {}
+        _check_planned(self.ctx, len(pairs), self.node, "entries of 'elements'")
+        geometry = self._geometry(pairs, entries)
+        self._emit(entries, pairs, problems, geometry)
+
+    def _entry_pairs(self, n_item: int, lst: Any, base: str) -> tuple[object, list]:
+        """(the message about a node list, or None; its segments) of one entry."""
+        known = self.ctx.known
+        if not isinstance(lst, list) or not all(_is_id(v) for v in lst):
+            return self.entry(n_item)["nodes"].problem("'nodes' must be a list of node ids",
+                                                       "write e.g. [1, 2, 3]"), []
+        problem = None
+        if len(lst) == 1:
+            problem = self.entry(n_item)["nodes"].problem("an element needs at least 2 nodes",
+                                                          "write nodes: [1, 2]")
+        missing = sorted({_key(x) for x in lst if _key(x) not in known}) if len(lst) > 1 else []
+        if missing:
+            return self.entry(n_item)["nodes"].problem(
+                f"node(s) {', '.join(missing)} not defined in 'nodes'",
+                "define the node(s) or correct the id(s)"), []
+        multi = len(lst) > 2
+        return problem, [(f"{base}.{j + 1}" if multi else base, a, b, _key(a), _key(b))
+                         for j, (a, b) in enumerate(zip(lst[:-1], lst[1:]))]
+
+    def _geometry(self, pairs: list, entries: list) -> tuple[np.ndarray, np.ndarray, list]:
+        """Per segment: zero length?, orientation parallel to the axis?, the orientation
+        vector (as :func:`_add_segments` and :func:`_orientation` decide them)."""
+        spec, index = self.ctx.spec, self.ctx.index
+        n = len(pairs)
+        if not n:
+            return np.zeros(0, bool), np.zeros(0, bool), []
+        ia = np.fromiter(map(index.__getitem__, [p[4] for p in pairs]), np.intp, n)
+        ib = np.fromiter(map(index.__getitem__, [p[5] for p in pairs]), np.intp, n)
+        scale = max(1.0, float(np.abs(spec.xyz).max()))
+        d = spec.xyz[ib] - spec.xyz[ia]
+        length = np.sqrt(np.einsum("ij,ij->i", d, d))
+        zero = (ia == ib) | (length <= 1e-9 * scale)
+        ex = d / np.where(zero, 1.0, length)[:, None]
+        given = [entries[p[0]][1][1] for p in pairs]
+        beam = np.array([entries[p[0]][1][0]["kind"] == "beam" for p in pairs], bool)
+        v = np.zeros((n, 3))
+        v[:, 1] = 1.0
+        if spec.dimension == 3:
+            along_y = np.abs(ex[:, 1]) > 1.0 - 1e-9
+            v[along_y] = (-1.0, 0.0, 0.0)
+            has = np.array([g is not None for g in given], bool)
+            if has.any():
+                v[has] = np.array([g for g in given if g is not None], float)
+        c = np.cross(ex, v)
+        nv = np.sqrt(np.einsum("ij,ij->i", v, v))
+        parallel = beam & ~zero & ((nv == 0) | (np.sqrt(np.einsum("ij,ij->i", c, c)) <= 1e-6 * nv))
+        vectors = [tuple(row) if b else g for row, b, g in zip(v.tolist(), beam.tolist(), given)]
+        return zero, parallel, vectors
+
+    def _emit(self, entries: list, pairs: list, problems: dict, geometry: tuple) -> None:
+        """Messages and elements in file order."""
+        spec, pc, seen = self.ctx.spec, self.ctx.pc, self.ctx.seen_ids
+        zero, parallel, vectors = geometry
+        bad = (zero | parallel).tolist()
+        zero = zero.tolist()
+        lines = getattr(self.node.value, "item_lines", None)
+        path = self.node.path
+        protos: dict[int, dict] = {}
+        at = 0
+        for pos, (n_item, (common, _)) in enumerate(entries):
+            if pos in problems:
+                pc.problems.append(problems[pos])
+            proto = protos.get(id(common))
+            if proto is None:
+                proto = protos[id(common)] = {**_ELEMENT_DEFAULTS, **common}
+            where = Where(lines[n_item] if lines is not None else self.node.item_line(n_item),
+                          f"{path}[{n_item}]")
+            while at < len(pairs) and pairs[at][0] == pos:
+                _, eid, a, b, ka, kb = pairs[at]
+                if bad[at]:
+                    self._segment_problem(n_item, eid, a, b, zero[at])
+                else:
+                    e = object.__new__(ElementSpec)   # see _ELEMENT_DEFAULTS
+                    e.__dict__.update(proto)
+                    e.id, e.nodes, e.orientation, e.where = eid, (ka, kb), vectors[at], where
+                    if eid in seen:
+                        pc.add(where.line, where.key, f"element id {eid!r} is used more than once",
+                               "give every element a unique id")
+                    seen.add(eid)
+                    spec.elements.append(e)
+                at += 1
+
+    def _segment_problem(self, n_item: int, eid: str, a: Any, b: Any, zero: bool) -> None:
+        """The message of a zero-length segment, or of an orientation along the segment."""
+        if zero:
+            self.ctx.pc.problems.append(self.entry(n_item)["nodes"].problem(
+                f"element {eid} has zero length (nodes {a!r} and {b!r} coincide)",
+                "join two distinct points (use a rigid link or a spring for coincident nodes)"))
+        else:
+            self.ctx.pc.problems.append(self.entry(n_item).problem(
+                f"element {eid}: the orientation vector is parallel to the element axis",
+                "give an orientation vector (local y axis) not parallel to the element",
+                key="orientation"))
 
 
 def _flag(item: Node, key: str, default: bool, pc: ProblemCollector, fix: str) -> bool:
@@ -625,6 +932,12 @@ def _add_segments(item: Node, ref: Node, base_id: str, pairs: list[tuple[Any, An
         _add_element(spec, e, ctx.seen_ids, pc)
 
 
+#: the fields of ElementSpec with a default. _Batch makes its elements without the dataclass
+#: __init__ (which takes twice as long with its 28 keywords): these, then the fields of a
+#: checked entry (every field without a default), then id, nodes, orientation and where.
+_ELEMENT_DEFAULTS = {f.name: f.default for f in fields(ElementSpec) if f.default is not MISSING}
+
+
 def _add_element(spec: BridgeSpec, e: ElementSpec, seen: set, pc: ProblemCollector) -> None:
     if e.id in seen:
         pc.add(e.where.line, e.where.key, f"element id {e.id!r} is used more than once", "give every element a unique id")
@@ -730,12 +1043,24 @@ def _parse_spring_k(item: Node, pc: ProblemCollector, key: str = "k") -> tuple[f
     return tuple(ks)
 
 
+def _check_listed(count: int, where: Node, what: str, pc: ProblemCollector) -> None:
+    """Refuse (with the problems so far) ``count`` node ids in lists beyond the ``nodes``
+    limit: an alias repeats a list at no cost in the file, and each id costs a check, an
+    entry and perhaps a message."""
+    problem = limits.exceeded("nodes", count, file=where.file, line=where.line, key=where.path,
+                              what=what)
+    if problem is not None:
+        pc.problems.append(problem)
+        pc.raise_if_any()
+
+
 def _parse_links(node: Node | None, spec: BridgeSpec, known: set, pc: ProblemCollector) -> None:
     if node is None:
         return
     if not node.is_list():
         pc.problems.append(node.problem("'rigid_links' must be a list", "write rigid_links: [{master: 1, slaves: [2, 3]}]"))
         return
+    listed = 0
     for item in node.elements():
         if not item.is_map():
             pc.problems.append(item.problem("a rigid link must be a mapping", "write {master: 1, slaves: [2, 3]}"))
@@ -753,6 +1078,8 @@ def _parse_links(node: Node | None, spec: BridgeSpec, known: set, pc: ProblemCol
             pc.problems.append(item.problem("a rigid link needs 'master' and 'slave' or 'slaves'",
                                             "write {master: 1, slaves: [2, 3]}"))
             continue
+        listed += len(slaves)
+        _check_listed(listed, item, "slaves of rigid links (a node is the slave of one link)", pc)
         for n in [m.value] + slaves:
             if _key(n) not in known:
                 pc.problems.append(item.problem(f"node {n!r} is not defined in 'nodes'", "define it or correct the id"))
@@ -769,6 +1096,7 @@ def _parse_supports(node: Node | None, spec: BridgeSpec, known: set, pc: Problem
     if not node.is_list():
         pc.problems.append(node.problem("'supports' must be a list", "write supports: [{node: 1, fix: [ux, uy, uz]}]"))
         return
+    listed = 0
     for item in node.elements():
         if not item.is_map():
             pc.problems.append(item.problem("a support must be a mapping", "write {node: 1, fix: [ux, uz]}"))
@@ -782,6 +1110,8 @@ def _parse_supports(node: Node | None, spec: BridgeSpec, known: set, pc: Problem
         if not ids:
             pc.problems.append(item.problem("a support needs 'node' (or 'nodes')", "write node: <id>"))
             continue
+        listed += len(ids)
+        _check_listed(listed, item, "node ids listed in 'supports'", pc)
         bad = [i for i in ids if _key(i) not in known]
         for i in bad:
             pc.problems.append(item.problem(f"support node {i!r} is not defined in 'nodes'", "define it or correct the id"))
