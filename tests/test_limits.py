@@ -6,7 +6,7 @@ Reference: the sizes are worked out by hand from the inputs (a product of axis l
 refusal that came late would show as a hang or a MemoryError, not as exit 2.
 """
 
-import time
+import tracemalloc
 from pathlib import Path
 
 import pytest
@@ -20,10 +20,14 @@ BASE = ROOT / "examples" / "sprung_mass_beam" / "scenario.yaml"
 
 
 def run_cli(argv, capsys):
-    t0 = time.perf_counter()
-    code = main(argv)
-    err = capsys.readouterr().err
-    return code, err, time.perf_counter() - t0
+    """(exit status, stderr, peak Python memory in bytes) of ``vbgen ARGV``."""
+    tracemalloc.start()
+    try:
+        code = main(argv)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    return code, capsys.readouterr().err, peak
 
 
 @pytest.mark.parametrize("axes, n", [
@@ -36,11 +40,11 @@ def run_cli(argv, capsys):
 def test_sweep_grids_beyond_the_run_limit(tmp_path, capsys, axes, n):
     sweep = tmp_path / "bomb.yaml"
     sweep.write_text(f"scenario: {BASE}\naxes:\n{axes}")
-    code, err, wall = run_cli(["sweep", str(sweep), "-o", str(tmp_path / "out")], capsys)
+    code, err, peak = run_cli(["sweep", str(sweep), "-o", str(tmp_path / "out")], capsys)
     assert code == 2 and "bomb.yaml:" in err and f"{n:.4g} runs" in err
     assert "--lift-limits" in err and "Traceback" not in err
     assert not (tmp_path / "out").exists()
-    assert wall < 30          # it was refused, not built
+    assert peak < 200e6       # refused, not built: the runs' scenarios would take GBs
 
 
 def test_roughness_points_beyond_the_limit(tmp_path, capsys):

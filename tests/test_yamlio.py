@@ -9,7 +9,7 @@ vbgen.yamlio); every test here must give what ruamel gives, or refuse what ruame
 from __future__ import annotations
 
 import math
-import time
+import tracemalloc
 from pathlib import Path
 
 import pytest
@@ -227,10 +227,14 @@ def _laughs(levels: int = 9, key: str = "description") -> str:
 
 def test_billion_laughs_is_refused_without_being_expanded():
     text = _laughs()                       # 10⁹ values in 700 bytes
-    t0 = time.perf_counter()
-    with pytest.raises(InputError) as info:
-        load_yaml_text(text, "bomb.yaml")
-    assert time.perf_counter() - t0 < 5    # expanding it would take hours and all the memory
+    tracemalloc.start()
+    try:
+        with pytest.raises(InputError) as info:
+            load_yaml_text(text, "bomb.yaml")
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 100e6        # not expanded: 10⁹ values would take tens of GB
     (p,) = info.value.problems
     assert p.file == "bomb.yaml" and p.key == "description" and p.line == 10
     assert "--lift-limits" in p.fix and "alias" in p.message

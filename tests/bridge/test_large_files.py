@@ -10,7 +10,7 @@ made. No timings here: benchmarks/bridge_read_bench.py measures them.
 from __future__ import annotations
 
 import textwrap
-import time
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -160,10 +160,14 @@ def bridge(nodes: str, elements: str = "") -> str:
 
 def refused(write_yaml, text):
     path = write_yaml(text)
-    t0 = time.perf_counter()
-    with pytest.raises(InputError) as info:
-        load_spec(path)
-    assert time.perf_counter() - t0 < 10       # nothing of the asked size was made
+    tracemalloc.start()
+    try:
+        with pytest.raises(InputError) as info:
+            load_spec(path)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 200e6             # nothing of the asked size was made (it would be GBs)
     problems = [p for p in info.value.problems if "beyond the limit" in p.message]
     assert problems and all(p.file == str(path) and "--lift-limits" in p.fix for p in problems)
     return problems[0]
