@@ -96,7 +96,8 @@ def test_every_limit_is_documented_with_its_value():
 def test_a_modal_solve_beyond_the_limit_is_refused_before_it_starts(monkeypatch):
     from vbgen.bridge import load_bridge
     model = load_bridge(ROOT / "examples" / "ss_beam_2d" / "bridge.yaml")
-    monkeypatch.setitem(limits.LIMITS, "mode_values", (10 * model.ndof, "values", "test"))
+    # Lanczos holds 2n + 1 vectors of ndof values: 21 for 10 modes, 23 for 11
+    monkeypatch.setitem(limits.LIMITS, "mode_values", (21 * model.ndof, "values", "test"))
     assert len(model.modal(10).omega) == 10
     with pytest.raises(InputError) as exc:
         model.modal(11)

@@ -31,7 +31,7 @@ LIMITS: dict[str, tuple[int, str, str]] = {
     "runs": (1_000_000, "runs of a sweep", "a day of 0.1 s runs"),
     "yaml_nodes": (20_000_000, "values in a YAML document after expanding aliases",
                    "a 2·10⁶-node bridge file written out in full"),
-    "mode_values": (500_000_000, "values of the mode shapes asked for (modes × DOFs)",
+    "mode_values": (500_000_000, "values an eigen solve holds (DOFs × Lanczos vectors)",
                     "4 GB of float64; 100 modes of a 10⁶-DOF model are 10⁸"),
     "vehicles": (10_000, "vehicles in one scenario", "a 2 km jam on four lanes is about 1 000"),
 }

@@ -191,3 +191,23 @@ def alias_bomb(levels: int = 9, width: int = 9, indent: str = "  ") -> str:
     for i in range(1, levels):
         lines.append(f"{indent}- &l{i} [" + ", ".join([f"*l{i - 1}"] * width) + "]")
     return "\n".join(lines)
+
+
+def nested(levels: int, kind: str = "seq", inner: str = "1") -> str:
+    """A flow value nested ``levels`` deep: ``[[[...1...]]]`` (kind 'seq') or
+    ``{a: {a: ... 1}}`` (kind 'map')."""
+    if kind == "seq":
+        return "[" * levels + inner + "]" * levels
+    return "{a: " * levels + inner + "}" * levels
+
+
+def mtx_lines(name: str, fn_lines: Callable[[list[str]], list[str]], what: str) -> Edit:
+    """Rewrite the Matrix Market file ``name`` line by line: ``fn_lines`` gets the lines
+    (without their ends) and returns the new ones; written back with LF line ends."""
+    def fn(ws: Path) -> None:
+        path = ws / name
+        lines = path.read_text(encoding="utf-8").split("\n")
+        if lines and lines[-1] == "":
+            lines = lines[:-1]
+        path.write_text("\n".join(fn_lines(lines)) + "\n", encoding="utf-8")
+    return Edit(f"{name}: {what}", fn)

@@ -186,8 +186,11 @@ def modal_analysis(model, n: int, sigma: float | None = None) -> ModalResult:
     from .. import limits
     # before any eigen solve: nearly every mode of a large model is a dense solve of ndof²
     dense = ndof > DENSE_MODAL_MAX and n >= ndof - 1
-    limits.check("mode_values", float(ndof) * (ndof if dense else n), file=model.file,
-                 key="modes", what=f"{n} modes of {ndof} DOFs" + (", a dense solve" if dense else ""))
+    # Lanczos keeps ncv = min(ndof, max(2n + 1, 20)) vectors of ndof values (ARPACK's default)
+    vectors = ndof if dense else min(ndof, max(2 * n + 1, 20))
+    limits.check("mode_values", float(ndof) * vectors, file=model.file, key="modes",
+                 what=f"{n} modes of {ndof} DOFs, " + ("a dense solve" if dense else
+                                                         f"{vectors} Lanczos vectors"))
     if ndof <= DENSE_MODAL_MAX or n >= ndof - 1:
         Kd = K.toarray()
         Md = M.toarray()

@@ -264,14 +264,18 @@ def _csv_rows(path: Path, text: str, problems: _Problems) -> list[tuple[int, lis
     rows = []
     start = 1
     try:
-        next(reader)
+        width = len(next(reader))
         while True:
             start = reader.line_num + 1      # a quoted line break makes a row span lines
             r = next(reader, None)
             if r is None:
                 break
             cells = [c.strip() for c in r]
-            if any(cells):
+            if len(cells) > width and any(cells[width:]):
+                # a cell with no column: a shifted or merged row, whose values would be misread
+                problems.add(path, start, f"the row has {len(cells)} cells, the header "
+                             f"{width} columns", "give each row exactly the header's columns")
+            elif any(cells):
                 rows.append((start, cells))
     except csv.Error as exc:
         problems.add(path, start, f"not a readable CSV file ({exc})", "write plain comma-separated rows")

@@ -161,6 +161,10 @@ def parse_spec(root: Node, base_dir: Path) -> BridgeSpec:
         pc.raise_if_any()
     spec = BridgeSpec(file=root.file, base_dir=base_dir, kind=kind)
     name = root.get("name")
+    if name is not None and not isinstance(name.value, (str, int)) or (
+            name is not None and isinstance(name.value, bool)):
+        pc.problems.append(root.problem(f"'name' must be a text, got {name.value!r}",
+                                        "write name: my_bridge", key="name"))
     spec.name = str(name.value) if name is not None else Path(root.file).parent.name
     spec.lanes_node = root.get("lanes")
     spec.roughness_node = root.get("roughness")
@@ -576,6 +580,10 @@ def _parse_element(item: Node, n_item: int, ctx: _ElementContext) -> tuple[dict,
         pc.problems.append(t.problem(f"unknown element type {kind!r}", f"use one of: {', '.join(ELEMENT_TYPES)}"))
         return
     eid = item.get("id")
+    if eid is not None and not _is_id(eid.value):
+        pc.problems.append(item.problem(f"an element id must be a text or a whole number, got "
+                                        f"{eid.value!r}", "write id: girder1", key="id"))
+        return
     base_id = _key(eid.value) if eid is not None else f"e{n_item + 1}"
     found = _element_pairs(item, kind, ctx)
     if found is None:

@@ -40,7 +40,7 @@ def run(args) -> int:
     """Compile every vehicle, then write (or check) every module."""
     import sys
 
-    from ..errors import InputError
+    from ..errors import InputError, Problem
     from ..outdir import check_writable
 
     if not args.check:   # before compiling: a DIR that cannot be written is known at once
@@ -69,6 +69,10 @@ def run(args) -> int:
     before: dict[Path, str | None] = {}
     for r in results:
         target = Path(args.output) / f"{r.blocks.name}.py"
+        if target.exists() and not target.is_file():
+            raise InputError(Problem("command line", None, "-o", f"{target} is not a file "
+                                     "(a folder or a device), so the module cannot be written there",
+                                     "remove it, or give another -o"))
         before[target] = target.read_text(encoding="utf-8") if target.exists() else None
         res = write_result(r, args.output, check=args.check)
         print(r.summary())

@@ -133,10 +133,16 @@ def run(args: argparse.Namespace) -> int:
         problems.append(Problem("command line", None, "--workers",
                                 "--workers applies to the local cluster only",
                                 "leave --workers out with --scheduler (the cluster has its own)"))
-    if args.retries is not None and args.retries < 0:
-        problems.append(Problem("command line", None, "--retries", "--retries must be >= 0",
+    from ..study.sweep import MAX_RETRIES
+    if args.retries is not None and not 0 <= args.retries <= MAX_RETRIES:
+        problems.append(Problem("command line", None, "--retries",
+                                f"--retries must be between 0 and {MAX_RETRIES}",
                                 "give e.g. --retries 2"))
-    if not args.connect_timeout > 0:
+    if args.scheduler is not None and not args.scheduler.strip():
+        problems.append(Problem("command line", None, "--scheduler", "--scheduler is empty",
+                                "give the scheduler's address, tcp://HOST:PORT, or leave "
+                                "--scheduler out for a local cluster"))
+    if not 0 < args.connect_timeout < 86400:
         problems.append(Problem("command line", None, "--connect-timeout",
                                 "--connect-timeout must be positive", "give e.g. 5"))
     if problems:

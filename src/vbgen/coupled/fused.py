@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "87cbcc78ca6ca0d9ae22a62a9462b8bde1b0836fb9fa37076d442d0ca7a45fbd"
+DEPENDENCIES_SHA256 = "eb4bd63dc3e704afffc88f2ea33d28dc744fa016594fcf98a8aaf29db42f8a7b"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

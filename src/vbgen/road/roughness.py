@@ -310,6 +310,11 @@ def _parse_grid(node: Node, problems: list[Problem], kw: dict[str, Any]) -> None
         if value is not None:
             kw[key] = value
     patch = _positive(node, "patch_length", problems, allow_zero=True)
+    if patch is not None and "length" in kw and patch >= kw["length"]:
+        problems.append(node.problem(f"patch_length {patch:g} m is not shorter than the road "
+                                     f"({kw['length']:g} m)", "give the tyre patch's length, "
+                                     "about 0.2 m", key="patch_length"))
+        patch = None
     if patch is not None:
         kw["patch_length"] = patch
     gauge = _positive(node, "gauge", problems)

@@ -30,6 +30,7 @@ import importlib.machinery
 import importlib.util
 import keyword
 import os
+import re
 import sys
 import warnings
 from pathlib import Path
@@ -431,6 +432,18 @@ def _imported_module(mnode: Node, ynode: Node | None, base: Path, problems):
             "regenerate it with vbgen compile <its vehicle file> (the command is in its "
             "header), or use vehicle: FILE.yaml"))
         return None
+    ypath = base / str(ynode.value) if ynode is not None else None
+    if ypath is not None and ypath.is_file():
+        # stale or not is known from the text: nothing of a stale module is run (its numba
+        # cache folder is not even made)
+        from ..yamlio import file_hash
+        match = re.search(r'^SOURCE_HASH = "([0-9a-f]+)"', text, re.MULTILINE)
+        if match and match.group(1) != file_hash(ypath):
+            problems.append(mnode.problem(
+                f"module {fullname!r} was not compiled from the current "
+                f"{ynode.value}", f"recompile it (vbgen compile {ynode.value}) or drop "
+                "'module' to compile the file on demand"))
+            return None
     try:
         module = load_verified(fullname, file, text)
         if not hasattr(module, "stamp"):

@@ -182,8 +182,11 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
 
     # -- time step, end time, outputs ----------------------------------------------------------
     freqs, bridge_f = _frequencies(vehicles, bridge, bridge_modes)
-    integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
+    _check_damping(bridge, bridge_f, root)
     t_end = _end_time(end, vehicles, root)
+    if dt is not None:        # a dt of 1e-300 is refused before an integrator is made of it
+        _check_steps(t_end, dt, vehicles, root, inode)
+    integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
     _check_steps(t_end, dt, vehicles, root, inode)
     n_steps = max(int(math.ceil(t_end / dt - 1e-9)), 1)
     _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
@@ -197,6 +200,7 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     if onode is not None and not problems:
         problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
                                               vehicle_outputs, vehicles, contact_forces))
+        _check_steps(t_end, dt, vehicles, root, inode, n_outputs=len(bridge_outputs))
     if problems:
         raise InputError(problems)
     desc = root.value.get("description", "") if root.is_map() else ""
@@ -352,9 +356,14 @@ def _end_section(root: Node, problems) -> dict:
         return end
     unknown_keys(enode, END_KEYS, problems, "end")
     for key in END_KEYS:
-        val = number(enode, key, problems, nonneg=True)
+        val = number(enode, key, problems, nonneg=key != "time", positive=key == "time")
         if val is not None:
             end[key] = val
+    if "time" in end and len(end) > 1:
+        problems.append(enode.problem("'time' with 'last_axle_past_bridge_end' or 'tail': the "
+                                      "run would end at 'time' and ignore the others",
+                                      "give end: {time: T} alone, or the vehicles' exit "
+                                      "(last_axle_past_bridge_end, tail) without 'time'"))
     return end
 
 
@@ -556,9 +565,11 @@ def _end_time(end: dict, vehicles: list, root: Node) -> float:
     return t_end + end.get("tail", 0.0)
 
 
-def _check_steps(t_end: float, dt: float, vehicles: list, root: Node, inode: Node | None) -> None:
-    """The number of steps and of recorded values (steps × the vehicles' DOFs and contacts,
-    the outputs come later and are few) within :mod:`vbgen.limits`, before any allocation."""
+def _check_steps(t_end: float, dt: float, vehicles: list, root: Node, inode: Node | None,
+                 n_outputs: int = 0) -> None:
+    """The number of steps and of recorded values (steps × (the vehicles' DOFs and contacts,
+    and four histories of each of ``n_outputs`` bridge outputs)) within :mod:`vbgen.limits`,
+    before any allocation."""
     from .. import limits
     steps = t_end / dt
     enode = root.get("end") or root
@@ -566,11 +577,31 @@ def _check_steps(t_end: float, dt: float, vehicles: list, root: Node, inode: Nod
     what = f"t_end = {t_end:g} s at dt = {dt:g} s"
     problem = limits.exceeded("steps", steps, what=what, **where)
     if problem is None:
-        width = sum(3 * v.nv + v.nc for v in vehicles) + 4
+        width = sum(3 * v.nv + v.nc for v in vehicles) + 4 * max(n_outputs, 1)
         problem = limits.exceeded("history_values", steps * width, what=f"{what}, {width} "
                                   "recorded columns", **where)
     if problem is not None:
         raise InputError(problem)
+
+
+def _check_damping(bridge, bridge_f: list, root: Node) -> None:
+    """The bridge's Rayleigh damping ζ(ω) = α/(2ω) + βω/2 must stay below critical (ζ < 1) at
+    the lowest modes a run resolves: an α or β a thousand times too large (a unit slip) would
+    damp the response away and report a tiny deflection as complete. The high modes are left
+    alone: Rayleigh damping always over-damps them."""
+    alpha, beta = getattr(bridge, "rayleigh_coefficients", (0.0, 0.0)) or (0.0, 0.0)
+    for f in bridge_f:
+        w = 2 * math.pi * f
+        zeta = alpha / (2 * w) + beta * w / 2 if w > 0 else 0.0
+        if zeta >= 1.0:
+            dnode = root.get("damping")
+            where = (dnode.problem if dnode is not None else root.problem)
+            raise InputError(where(
+                f"the bridge's damping (alpha = {alpha:g} 1/s, beta = {beta:g} s) gives the "
+                f"mode at {f:.4g} Hz a damping ratio of {zeta:.3g} (critical is 1): the bridge "
+                "would barely move", "check alpha and beta (a few percent of critical, e.g. "
+                "damping: {frequencies: [f1, f2], ratios: [0.02, 0.02]}) in the scenario's "
+                f"damping: or the bridge file {bridge.file}"))
 
 
 def _check_runs_stay_on_lane(vehicles: list, roughness, n_steps: int, dt: float, t_end: float,
@@ -887,6 +918,10 @@ def _bridge_output(item: Node, k: int, bridge, T, lanes: dict, add, problems) ->
         return
     unknown_keys(item, {"name", "node", "dof", "lane", "s", "offset"}, problems, "a bridge output")
     name = label(item, "name", f"bridge{k + 1}", problems)
+    if item.has("node") and item.has("lane"):
+        problems.append(item.problem("a bridge output with both 'node' and 'lane'",
+                                     "give either node (+ dof) or lane + s", key="lane"))
+        return
     if item.has("node"):
         dof = item.value.get("dof", "uz")
         if dof not in _DIRS:
@@ -941,6 +976,7 @@ def _section_point(item: Node, bridge, T, add, problems) -> None:
         problems.append(item.problem("a section point needs name and node, or north and south",
                                      "write {name: A, north: N60, south: S60}"))
         return
+    unknown_keys(item, {"name", "node", "north", "south"}, problems, "a section point")
     name = label(item, "name", "point", problems)
     if item.has("node"):
         row = _node_row(bridge, item, "node", problems)
@@ -974,6 +1010,7 @@ def _vehicle_output(item: Node, vehicles: list, by_name: dict, problems) -> list
         problems.append(item.problem("a vehicle output needs name (the vehicle) and dof",
                                      "write {name: truck1, dof: tractor.z}"))
         return []
+    unknown_keys(item, {"name", "dof"}, problems, "a vehicle output")
     vname = item.value["name"]
     if not isinstance(vname, str) or vname not in by_name:
         problems.append(item.problem(f"no vehicle {vname!r}", f"use one of {', '.join(by_name)}",

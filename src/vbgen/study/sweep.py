@@ -61,6 +61,8 @@ SHORTCUTS = {
 #: anywhere; pandas.read_csv(OUTDIR / "runs.csv") reads it back.
 TABLE_NAME = "runs.csv"
 DEFAULT_RETRIES = 2
+#: The most retries of a failed run (a run that fails ten times fails for a reason).
+MAX_RETRIES = 10
 
 RunFn = Callable[[dict, str], Any]
 
@@ -439,8 +441,15 @@ def load_sweep(path: str | Path) -> SweepSpec:
     base, base_dir = _base_scenario(root, path, problems)
     retries = number(root, "retries", problems.problems, nonneg=True, integer=True,
                      default=DEFAULT_RETRIES, fix="write e.g. retries: 2")
+    if retries > MAX_RETRIES:
+        problems.add(root.key_line("retries"), "retries", f"retries: {retries} is more than a "
+                     f"failing run is worth (at most {MAX_RETRIES})", "write e.g. retries: 2")
+        retries = DEFAULT_RETRIES
     desc = root.get("description")
-    description = str(desc.value) if desc is not None else ""
+    if desc is not None and not isinstance(desc.value, (str, type(None))):
+        problems.add(desc.line, "description", f"'description' must be a text, got "
+                     f"{type(desc.value).__name__}", "write description: \"what it is for\"")
+    description = str(desc.value or "") if desc is not None else ""
     axes = _parse_axes(root, base, base_dir, problems)
     groups = _zip_groups(root, axes, problems)
     if not problems:
