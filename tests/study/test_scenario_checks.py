@@ -157,3 +157,24 @@ def test_too_many_vehicles_is_refused_before_compiling():
     sc["vehicles"] = [dict(sc["vehicles"][0], name=f"v{k}") for k in range(n)]
     msgs = messages(sc)
     assert any("vehicles in one scenario" in m for m in msgs), msgs
+
+
+def test_summary_keys_are_the_keys_a_run_writes():
+    """The collision check is only as good as its list of keys: compare it with the keys of a
+    real run's summary.json (bridge outputs, a vehicle DOF, a body point, contact forces)."""
+    import warnings
+
+    import vbgen
+    from vbgen.study.scenario import summary_keys
+    out = {"bridge": [{"name": "midspan", "node": 10, "dof": "uz"}],
+           "vehicle": {"name": "mass", "dof": "mass.z"},
+           "body_points": [{"name": "seat", "vehicle": "mass", "body": "mass",
+                            "at": [0.0, 0.0, 1.0]}]}
+    sc_dict = scenario(outputs=out, end={"time": 0.02})
+    sc = load_scenario(sc_dict, base_dir=SM)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = vbgen.simulate(sc_dict, base_dir=SM, progress=False)
+    keys = {k for k, _ in summary_keys(sc.bridge_outputs, sc.point_outputs, sc.vehicle_outputs,
+                                       sc.vehicles, sc.contact_forces)}
+    assert keys == set(res.summary["outputs"])

@@ -406,12 +406,6 @@ def _finite(x):  # pragma: no cover - compiled
     return bad == 0
 
 
-@njit(cache=True)
-def _all_finite(u, v, a):  # pragma: no cover - compiled
-    """True when every entry of u, v and a is finite (no NaN/Inf)."""
-    return _finite(u) and _finite(v) and _finite(a)
-
-
 def _offsets(sizes) -> np.ndarray:
     return np.concatenate([[0], np.cumsum(sizes)]).astype(np.int64)
 

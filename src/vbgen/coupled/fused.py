@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "eb4bd63dc3e704afffc88f2ea33d28dc744fa016594fcf98a8aaf29db42f8a7b"
+DEPENDENCIES_SHA256 = "d3a3051e4292d26d401f1957f905dd11a675da4026a94c33bc676f0e0949dc51"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
