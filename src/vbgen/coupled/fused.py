@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "d3a3051e4292d26d401f1957f905dd11a675da4026a94c33bc676f0e0949dc51"
+DEPENDENCIES_SHA256 = "453e6b263fbb91a9a889b321d5e48bd92c8eb818d1bbba1b8e6b496b91f1c882"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -108,6 +108,12 @@ class Lane:
         self._cols = np.ascontiguousarray(np.concatenate([pad(g.cols, kmax) for g in self._girders]))
         self._lo = self.girder_y[0] - self.overhang
         self._hi = self.girder_y[-1] + self.overhang
+        #: Per segment of the flat girder arrays (the index :meth:`placements` returns): its
+        #: element (−1 for an imported model) and its two node rows in the direction of travel.
+        self.segment_element = np.concatenate(
+            [np.asarray(g.elements, dtype=np.int64) for g in self._girders])
+        self.segment_nodes = np.concatenate(
+            [np.stack([g.rows[:-1], g.rows[1:]], axis=1) for g in self._girders]).astype(np.int64)
 
     def __repr__(self) -> str:
         return (f"Lane({self.name!r}, {len(self._girders)} girder line(s), bridge {self.bridge_length:g} m, "
@@ -164,6 +170,23 @@ class Lane:
                 raise ValueError(f"lane {self.name!r}: contact {bad} has position s = {s[bad]}")
             self.check_offsets(e[bad])
         return dofs, N, dN, d2N
+
+    def placements(self, s: np.ndarray, e: np.ndarray
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Where contacts (s, e) load the deck: up to two girder segments each.
+
+        Returns ``seg`` (n, 2) int64 (index into :attr:`segment_element` and
+        :attr:`segment_nodes`; −1 unused or on the ground), ``xi`` (n, 2) the position along
+        the segment from its first node in the direction of travel (0…1), ``lam`` (n, 2) the
+        share of the contact's force the segment carries (the linear weights in y of the two
+        girder lines that bracket the contact; they sum to 1) and ``arm`` (n, 2) the lateral
+        offset of the contact from that girder line (m, left of travel), whose torque the
+        segment carries. The same search as :meth:`shape`, so both place a contact alike.
+        """
+        s = np.ascontiguousarray(np.asarray(s, dtype=np.float64).reshape(-1))
+        e = np.ascontiguousarray(np.broadcast_to(np.asarray(e, dtype=np.float64), s.shape))
+        return _placement_kernel(s, e, self.approach, self.bridge_length, self._lo, self._hi,
+                                 self.girder_y, self._first, self._st, self._len, self._shift)
 
     def displacement(self, s: np.ndarray, e: np.ndarray, u_free: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -270,6 +293,63 @@ def _shape_kernel(s, e, approach, blen, lo_e, hi_e, w, gy, first, st, ln, shift,
                 dN[i, slot] += lam * n1
                 d2N[i, slot] += lam * n2
     return dofs, N, dN, d2N, bad
+
+
+@njit(cache=True)
+def _placement_kernel(s, e, approach, blen, lo_e, hi_e, gy, first, st, ln, shift
+                      ):  # pragma: no cover - compiled
+    """seg, xi, lam, arm of every contact (see :meth:`Lane.placements`); the bracketing
+    lines and the element search are those of :func:`_shape_kernel`."""
+    n = s.shape[0]
+    seg = np.full((n, 2), -1, np.int64)
+    xis = np.zeros((n, 2))
+    lams = np.zeros((n, 2))
+    arms = np.zeros((n, 2))
+    ng = gy.shape[0]
+    for i in range(n):
+        x_i = s[i] - approach
+        if not (x_i >= 0.0 and x_i <= blen):
+            continue
+        yc = e[i]
+        if not (yc >= lo_e and yc <= hi_e):
+            continue
+        if ng == 1 or yc <= gy[0]:
+            ga, gb, lam_a = 0, 0, 1.0
+        elif yc >= gy[ng - 1]:
+            ga, gb, lam_a = ng - 1, ng - 1, 1.0
+        else:
+            gb = 1
+            while gy[gb] < yc:
+                gb += 1
+            ga = gb - 1
+            lam_a = (gy[gb] - yc) / (gy[gb] - gy[ga])
+        for pick in range(2):
+            if pick == 0:
+                g, lam = ga, lam_a
+            else:
+                if gb == ga:
+                    break
+                g, lam = gb, 1.0 - lam_a
+            if lam == 0.0:
+                continue
+            xg = x_i - shift[g]
+            a, b = first[g], first[g + 1]
+            while b - a > 1:
+                mid = (a + b) // 2
+                if st[mid] <= xg:
+                    a = mid
+                else:
+                    b = mid
+            xi = (xg - st[a]) / ln[a]
+            if xi < 0.0:
+                xi = 0.0
+            elif xi > 1.0:
+                xi = 1.0
+            seg[i, pick] = a
+            xis[i, pick] = xi
+            lams[i, pick] = lam
+            arms[i, pick] = yc - gy[g]
+    return seg, xis, lams, arms
 
 
 # ---------------------------------------------------------------------------------------------

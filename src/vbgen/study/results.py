@@ -134,4 +134,16 @@ def write_plots(ds, out: Path) -> list[Path]:
         plt.close(fig)
         write_atomic(path, buf.getvalue())
         paths.append(path)
+    from .force_results import plot_envelopes, plot_forces
+
+    def write(fig, path):
+        import io
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110)
+        plt.close(fig)
+        write_atomic(path, buf.getvalue())
+        return path
+
+    paths += plot_forces(ds, out, write)
+    paths += plot_envelopes(ds, out, write)
     return paths

@@ -38,7 +38,8 @@ VEHICLE_KEYS = {"name", "vehicle", "module", "force", "parameters", "lane", "sta
                 "speed", "speed_kmh", "acceleration", "direction"}
 INTEGRATOR_KEYS = {"method", "dt", "theta", "beta", "gamma", "alpha", "load"}
 END_KEYS = {"time", "last_axle_past_bridge_end", "tail"}
-OUTPUT_KEYS = {"bridge", "points", "vehicle", "body_points", "contact_forces"}
+OUTPUT_KEYS = {"bridge", "points", "vehicle", "body_points", "contact_forces", "sections",
+               "reactions", "members", "links", "envelopes"}
 SOLVER_NAMES = ("fast", "reference", "modal")
 
 #: The most bridge modes ``bridge_modes`` may ask the time step to resolve (each costs three
@@ -98,6 +99,11 @@ class Scenario:
     dt_check: Any = None
     warnings: list = field(default_factory=list)
     frequencies: dict = field(default_factory=dict)
+    #: Section forces, reactions, member and link forces (a ForceSet, or None): docs/section-forces.md
+    forces: Any = None
+    #: The stations of the girder-line envelopes (a ForceSet, or None) and their Envelopes
+    envelope_forces: Any = None
+    envelopes: list = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -192,22 +198,29 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
     bridge_outputs, point_outputs, vehicle_outputs = [], [], []
     contact_forces = True
+    forces, envelope_forces, envelopes = None, None, []
     if onode is not None:
         _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs,
                        vehicle_outputs, problems)
         contact_forces = boolean(onode, "contact_forces", problems, default=True)
+        from .force_outputs import parse_envelopes, parse_force_outputs
+        taken = {o.name for o in bridge_outputs}
+        forces = parse_force_outputs(onode, bridge, lanes, problems, taken)
+        envelope_forces, envelopes = parse_envelopes(onode, bridge, lanes, problems, taken)
     static_run = boolean(root, "static_run", problems, default=True) if root.is_map() else True
     if onode is not None and not problems:
         problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
-                                              vehicle_outputs, vehicles, contact_forces))
-        _check_steps(t_end, dt, vehicles, root, inode, n_outputs=len(bridge_outputs))
+                                              vehicle_outputs, vehicles, contact_forces, forces))
+        n_forces = len(forces.quantities) if forces is not None else 0
+        _check_steps(t_end, dt, vehicles, root, inode, n_outputs=len(bridge_outputs) + n_forces)
     if problems:
         raise InputError(problems)
     desc = root.value.get("description", "") if root.is_map() else ""
     return Scenario(file, base, str(desc or ""), bridge, lanes, vehicles, roughness, integ, method,
                     solver_name, solver_options, n_steps, n_steps * dt, bridge_outputs,
                     point_outputs, vehicle_outputs, contact_forces, static_run, chk, warnings,
-                    {"vehicles_hz": freqs, "bridge_hz": bridge_f})
+                    {"vehicles_hz": freqs, "bridge_hz": bridge_f}, forces, envelope_forces,
+                    envelopes)
 
 
 # -- the sections of the file ----------------------------------------------------------------
@@ -875,10 +888,12 @@ def _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs
 
 
 def summary_keys(bridge_outputs, point_outputs, vehicle_outputs, vehicles,
-                 contact_forces: bool) -> list[tuple[str, str]]:
+                 contact_forces: bool, forces=None) -> list[tuple[str, str]]:
     """(key, the output it belongs to) of every entry a run writes into summary.json's
     ``outputs`` (study/simulate.py writes exactly these keys)."""
     keys = []
+    for q in (forces.quantities if forces is not None else []):
+        keys += [(k, f"force output {q.name!r}") for k in (q.name, f"{q.name}.static")]
     for o in bridge_outputs:
         keys += [(k, f"bridge output {o.name!r}")
                  for k in (o.name, f"{o.name}.acceleration", f"{o.name}.static")]
@@ -893,13 +908,13 @@ def summary_keys(bridge_outputs, point_outputs, vehicle_outputs, vehicles,
 
 
 def _summary_key_problems(onode: Node, bridge_outputs, point_outputs, vehicle_outputs, vehicles,
-                          contact_forces: bool) -> list[Problem]:
+                          contact_forces: bool, forces=None) -> list[Problem]:
     """Two outputs whose entries in summary.json would have the same key (one would overwrite
     the other): a problem for each collision."""
     owner: dict[str, str] = {}
     out = []
     for key, who in summary_keys(bridge_outputs, point_outputs, vehicle_outputs, vehicles,
-                                 contact_forces):
+                                 contact_forces, forces):
         if key in owner and owner[key] != who:
             out.append(onode.problem(f"{who} and {owner[key]} both write {key!r} in "
                                      "summary.json", "give the outputs different names"))

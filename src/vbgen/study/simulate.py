@@ -104,7 +104,8 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
         sys.stderr.write("\n")
     n_done = log.steps_done + 1        # a run stopped early keeps the histories so far
     for key in arr:
-        arr[key] = arr[key][:n_done]
+        if not key.startswith("_"):
+            arr[key] = arr[key][:n_done]
     times = times[:n_done]
     ds = _dataset(sc, times, arr, log)
     summary = _summary(sc, times, arr, log, lin, time.perf_counter() - t_start)
@@ -141,6 +142,9 @@ def _history_arrays(sc) -> dict[str, np.ndarray]:
     arr = {k: np.full((nrec, nout), np.nan) for k in ("bd", "bv", "ba", "bs")}
     arr.update({k: np.full((nrec, nvt), np.nan) for k in ("vd", "vv", "va")})
     arr["cf"] = np.full((nrec, nct), np.nan)
+    nq = len(sc.forces.quantities) if sc.forces is not None else 0
+    arr["fo"] = np.full((nrec, nq), np.nan)
+    arr["fs"] = np.full((nrec, nq), np.nan)
     return arr
 
 
@@ -167,6 +171,20 @@ def _recorder(sc, system, arr):
     c_val = c_val.astype(np.float64)
     if W is not None:
         W = np.ascontiguousarray(W, dtype=np.float64)
+    from .force_record import EnvelopeRecorder, ForceRecorder
+    frec = ForceRecorder(sc.forces, system, bridge, sc.static_run) if sc.forces is not None else None
+    erec = (EnvelopeRecorder(sc.envelope_forces, system, bridge, sc.static_run)
+            if sc.envelope_forces is not None else None)
+    record_forces = None
+    if frec is not None or erec is not None:
+        def record_forces(k, state, forces):
+            u, v, a = state.u, state.v, state.a
+            if frec is not None:
+                frec.evaluate(state.t, u, v, a, forces, arr["fo"][k],
+                              arr["fs"][k] if sc.static_run else None)
+            if erec is not None:
+                erec.record(state.t, u, v, a, forces)
+    arr["_envelopes"] = erec
 
     def record(k, state, forces):
         _record_rows(k, state.u, state.v, state.a, nb, c_ptr, c_idx, c_val, arr["bd"],
@@ -178,6 +196,8 @@ def _recorder(sc, system, arr):
                 _static_add(dofs, N, fst, W, rs)
         if nct:
             arr["cf"][k] = np.concatenate(forces)
+        if record_forces is not None:
+            record_forces(k, state, forces)
 
     return record
 
@@ -264,6 +284,9 @@ def _dataset(sc, times, arr, log):
         data["body_cg"] = (("body", "xyz"), np.array([xyz for _, xyz in cg], dtype=float),
                            {"units": "m", "long_name": "centre of gravity of each body in its "
                             "vehicle's frame, at the run's parameters"})
+    from .force_results import envelope_data, force_data
+    force_data(sc, arr, data, coords)
+    envelope_data(sc, arr.get("_envelopes"), data, coords)
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({"complete": int(log.complete), "stop_reason": log.stop_reason,
                      "scenario": sc.file, "integrator": sc.method, "dt": sc.integrator.dt,
@@ -308,12 +331,16 @@ def _summary(sc, times, arr, log, lin, wall):
             for cname in veh.contact_names:
                 outputs[f"{veh.name}/{cname}"] = entry(arr["cf"][:, c], "N", "contact force")
                 c += 1
+    from .force_results import envelope_summary, force_summary
+    force_summary(sc, times, arr, outputs, impact, entry)
+    envelopes = envelope_summary(sc, arr.get("_envelopes"))
     summary = {
         "scenario": sc.file, "description": sc.description, "complete": bool(log.complete),
         "t_end": float(times[-1]) if len(times) else 0.0, "t_end_planned": sc.t_end,
         "dt": sc.integrator.dt, "steps": log.steps_done,
         "integrator": {"method": sc.method, **sc.integrator.params}, "solver": sc.solver,
         "outputs": outputs, "impact_factors": impact,
+        **({"envelopes": envelopes} if envelopes else {}),
         "lift_off": [{"t": t, "vehicle": v, "contact": c, "force_N": f} for t, v, c, f in log.lift_off],
         "frequencies_hz": sc.frequencies,
         "dt_check": sc.dt_check.message if sc.dt_check is not None else "",

@@ -1,0 +1,209 @@
+"""The force outputs in a run's results: NetCDF variables, summary entries, impact factors and
+the envelopes along girder lines (docs/section-forces.md, "Results").
+
+Every force quantity's history is its dead-load value plus the vehicles' part; the impact
+factor of eq. (37) is taken on the vehicles' part, I = (max|q_d − q_dead| − max|q_s − q_dead|)
+/ max|q_s − q_dead| (the dead load is not amplified).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+__all__ = ["force_data", "force_summary", "envelope_data", "envelope_summary",
+           "live_impact_factor", "plot_forces", "plot_envelopes"]
+
+
+def live_impact_factor(dynamic, static, dead: float) -> float:
+    """Eq. (37) on the vehicles' part: (R_d − R_s)/R_s, R = max |q − dead| (NaN if R_s = 0)."""
+    d = np.asarray(dynamic, float) - dead
+    s = np.asarray(static, float) - dead
+    d, s = d[np.isfinite(d)], s[np.isfinite(s)]
+    if d.size == 0 or s.size == 0:
+        return math.nan
+    rd, rs = float(np.max(np.abs(d))), float(np.max(np.abs(s)))
+    return (rd - rs) / rs if rs > 0 else math.nan
+
+
+def force_data(sc, arr, data: dict, coords: dict) -> None:
+    """Add the force histories (``force``, ``force_static``, ``force_dead``) to a run's dataset."""
+    fs = sc.forces
+    if fs is None:
+        return
+    qs = fs.quantities
+    coords["force_output"] = ("force_output", [q.name for q in qs])
+    coords["force_output_unit"] = ("force_output", [q.unit for q in qs])
+    coords["force_output_kind"] = ("force_output", [q.kind for q in qs])
+    coords["force_output_location"] = ("force_output", [q.label for q in qs])
+    unit = qs[0].unit if all(q.unit == qs[0].unit for q in qs) else "N or N·m (see force_output_unit)"
+    data["force"] = (("time", "force_output"), arr["fo"],
+                     {"units": unit, "long_name": "force output: dead load + vehicles "
+                      "(docs/conventions.md, section forces and reactions)"})
+    data["force_dead"] = (("force_output",), np.asarray(fs.dead, float),
+                          {"units": unit, "long_name": "dead-load value (self-weight and stay tensions)"})
+    if sc.static_run:
+        data["force_static"] = (("time", "force_output"), arr["fs"],
+                                {"units": unit, "long_name": "static companion: dead load + the "
+                                 "vehicles' static contact forces"})
+
+
+def force_summary(sc, times, arr, outputs: dict, impact: dict, entry) -> None:
+    """Summary entries of the force outputs (max, min, range, dead, time at max) and their
+    impact factors."""
+    fs = sc.forces
+    if fs is None:
+        return
+    for j, q in enumerate(fs.quantities):
+        e = entry(arr["fo"][:, j], q.unit, q.kind)
+        e["dead"] = float(fs.dead[j])
+        if "max" in e:
+            e["range"] = e["max"] - e["min"]
+        e["location"] = q.label
+        outputs[q.name] = e
+        if sc.static_run:
+            es = entry(arr["fs"][:, j], q.unit, f"static {q.kind}")
+            es["dead"] = float(fs.dead[j])
+            outputs[f"{q.name}.static"] = es
+            impact[q.name] = live_impact_factor(arr["fo"][:, j], arr["fs"][:, j], fs.dead[j])
+
+
+def _grid(sc, erec):
+    """Per envelope: (Envelope, index array (stations, components))."""
+    return [(env, np.asarray(env.extra["index"], np.int64)) for env in sc.envelopes]
+
+
+def envelope_data(sc, erec, data: dict, coords: dict) -> None:
+    """Add each envelope's stations and extremes to the dataset: dims ``<name>_station`` and
+    ``<name>_component``; variables ``<name>_max``, ``_min`` (dynamic), ``_static_max``,
+    ``_static_min``, ``_dead`` and ``_daf`` (max |dynamic − dead| / max |static − dead|)."""
+    if erec is None:
+        return
+    from ..bridge.forces import UNIT_OF
+    dead = erec.rec.dead
+    for env, idx in _grid(sc, erec):
+        st, cp = f"{env.name}_station", f"{env.name}_component"
+        coords[st] = (st, env.x, {"units": "m", "long_name": f"distance along girder line {env.line}"})
+        coords[f"{env.name}_element"] = (st, [str(sc.bridge.elements.ids[e]) for e in env.elements])
+        coords[f"{env.name}_xi"] = (st, env.xi, {"long_name": "position in the element (0 first node)"})
+        coords[cp] = (cp, list(env.components))
+        coords[f"{env.name}_unit"] = (cp, [UNIT_OF[c] for c in env.components])
+        attrs = {"units": "m, N or N·m by component (see the _unit coordinate)"}
+        for suffix, values in (("max", erec.max), ("min", erec.min), ("t_max", erec.t_max),
+                               ("t_min", erec.t_min), ("dead", dead)):
+            a = dict(attrs) if not suffix.startswith("t_") else {"units": "s"}
+            data[f"{env.name}_{suffix}"] = ((st, cp), values[idx], a)
+        if erec.static:
+            data[f"{env.name}_static_max"] = ((st, cp), erec.smax[idx], dict(attrs))
+            data[f"{env.name}_static_min"] = ((st, cp), erec.smin[idx], dict(attrs))
+            with np.errstate(divide="ignore", invalid="ignore"):
+                daf = np.where(erec.slive_max[idx] > 0, erec.live_max[idx] / erec.slive_max[idx], np.nan)
+            data[f"{env.name}_daf"] = ((st, cp), daf, {"units": "1", "long_name":
+                                       "dynamic amplification: max |dynamic − dead| / max |static − dead|"})
+
+
+def envelope_summary(sc, erec) -> dict:
+    """Per envelope and component: the most loaded station (largest |vehicle part|), its
+    value, the static one there and the DAF there, and the largest DAF along the line."""
+    if erec is None:
+        return {}
+    out = {}
+    from ..bridge.forces import UNIT_OF
+    for env, idx in _grid(sc, erec):
+        comps = {}
+        for j, c in enumerate(env.components):
+            k = idx[:, j]
+            live = erec.live_max[k]
+            if not np.any(np.isfinite(live)) or live.size == 0:
+                continue
+            i = int(np.nanargmax(live))
+            item = {"unit": UNIT_OF[c], "x_critical": float(env.x[i]),
+                    "element": str(sc.bridge.elements.ids[env.elements[i]]),
+                    "max": float(erec.max[k[i]]), "min": float(erec.min[k[i]]),
+                    "dead": float(erec.rec.dead[k[i]]), "vehicle_part_max_abs": float(live[i])}
+            if erec.static:
+                sl = erec.slive_max[k]
+                item["static_vehicle_part_max_abs"] = float(sl[i])
+                item["daf_at_critical"] = float(live[i] / sl[i]) if sl[i] > 0 else math.nan
+                # where the static part is small the ratio means little: the largest DAF is
+                # taken where the static part is at least 10 % of its largest value
+                ok = sl >= 0.1 * sl.max() if sl.max() > 0 else np.zeros_like(sl, bool)
+                if ok.any():
+                    ratio = np.where(ok, live / np.where(sl > 0, sl, 1.0), -np.inf)
+                    m = int(np.argmax(ratio))
+                    item["daf_max"] = float(ratio[m])
+                    item["x_daf_max"] = float(env.x[m])
+            comps[c] = item
+        out[env.name] = {"line": env.line, "stations": int(len(env.x)), "components": comps}
+    return out
+
+
+def plot_forces(ds, out, write) -> list:
+    """force.png: every force history (up to 12), static companion dashed."""
+    if "force" not in ds or ds["force"].sizes.get("force_output", 0) == 0:
+        return []
+    import matplotlib.pyplot as plt
+    da = ds["force"]
+    labels = [str(v) for v in da["force_output"].values]
+    units = [str(v) for v in ds["force_output_unit"].values]
+    t = np.asarray(ds["time"].values)
+    groups = {}
+    for i, u in enumerate(units):
+        groups.setdefault(u, []).append(i)
+    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.2 * len(groups)), squeeze=False)
+    for ax, (unit, cols) in zip(axes[:, 0], groups.items()):
+        for i in cols[:12]:
+            line, = ax.plot(t, da.isel(force_output=i).values, lw=0.8, label=labels[i])
+            if "force_static" in ds:
+                ax.plot(t, ds["force_static"].isel(force_output=i).values, lw=0.8, ls="--",
+                        color=line.get_color())
+        ax.set_ylabel(unit)
+        ax.grid(True, lw=0.3)
+        ax.legend(fontsize=7, loc="best")
+    axes[-1, 0].set_xlabel("time (s)")
+    axes[0, 0].set_title("force outputs (dashed: static companion)"
+                         + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
+    fig.tight_layout()
+    return [write(fig, out / "force.png")]
+
+
+def plot_envelopes(ds, out, write) -> list:
+    """<name>_envelope.png per envelope: max and min along the line, dynamic (solid) and
+    static (dashed) per component, and the DAF along the line."""
+    import matplotlib.pyplot as plt
+    paths = []
+    names = [str(k)[:-len("_max")] for k in ds.data_vars if str(k).endswith("_max")
+             and not str(k).endswith("_static_max") and not str(k).endswith("_t_max")
+             and f"{str(k)[:-4]}_station" in ds.coords]
+    for name in names:
+        x = np.asarray(ds[f"{name}_station"].values)
+        comps = [str(c) for c in ds[f"{name}_component"].values]
+        units = [str(u) for u in ds[f"{name}_unit"].values]
+        daf = f"{name}_daf" in ds
+        n = len(comps) + (1 if daf else 0)
+        fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
+        for j, c in enumerate(comps):
+            ax = axes[j, 0]
+            ax.plot(x, ds[f"{name}_max"].values[:, j], color="C0", lw=1.0, label="dynamic max/min")
+            ax.plot(x, ds[f"{name}_min"].values[:, j], color="C0", lw=1.0)
+            if f"{name}_static_max" in ds:
+                ax.plot(x, ds[f"{name}_static_max"].values[:, j], color="C1", lw=1.0, ls="--",
+                        label="static max/min")
+                ax.plot(x, ds[f"{name}_static_min"].values[:, j], color="C1", lw=1.0, ls="--")
+            ax.set_ylabel(f"{c} ({units[j]})")
+            ax.grid(True, lw=0.3)
+            if j == 0:
+                ax.legend(fontsize=7, loc="best")
+        if daf:
+            ax = axes[-1, 0]
+            for j, c in enumerate(comps):
+                ax.plot(x, ds[f"{name}_daf"].values[:, j], lw=0.8, label=c)
+            ax.set_ylabel("DAF")
+            ax.grid(True, lw=0.3)
+            ax.legend(fontsize=7, loc="best")
+        axes[-1, 0].set_xlabel("distance along the girder line (m)")
+        axes[0, 0].set_title(f"envelope {name}" + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
+        fig.tight_layout()
+        paths.append(write(fig, out / f"{name}_envelope.png"))
+    return paths
