@@ -398,20 +398,11 @@ class ForceSet:
     def lane_loads(self, lane) -> "LaneLoads":
         """The load table of ``lane``: for each of its segments the quantities a contact
         there enters, with their coefficients (12 over the segment's DOFs in travel order)."""
-        from ..road.lanes import _element_coefficients
         model = self.model
         seg_el = np.asarray(lane.segment_element)
         seg_nodes = np.asarray(lane.segment_nodes)
         nseg = len(seg_el)
-        xyz = model.nodes.xyz
-        p, q_ = xyz[seg_nodes[:, 0]], xyz[seg_nodes[:, 1]]
-        axes = model.elements.axes[np.maximum(seg_el, 0)] if len(model.elements) else np.zeros((nseg, 3, 3))
-        C, Dt, L = _element_coefficients(p, q_, axes)
-        # the lateral unit vector whose rotation moves an offset point (as in the lane)
-        d = q_ - p
-        t = d / L[:, None]
-        zt = np.cross(np.array([0.0, 0.0, 1.0]), t)
-        mvec = np.cross(zt, np.array([0.0, 0.0, 1.0])) / np.linalg.norm(zt, axis=1)[:, None]
+        C, Dt, start, vec, mvec = lane.segment_shapes()
         full = np.concatenate([6 * seg_nodes[:, :1] + np.arange(6), 6 * seg_nodes[:, 1:] + np.arange(6)], axis=1)
         per_seg: list[list] = [[] for _ in range(nseg)]
         by_element: dict[int, list[int]] = {}
@@ -432,7 +423,7 @@ class ForceSet:
                 coef = np.array([wmap.get(int(k), 0.0) for k in full[j]])
                 if np.any(coef):
                     per_seg[j].append((qi, coef, False, 0.0, 0.0, None, None))
-        return LaneLoads.build(per_seg, C, Dt, p, q_ - p, mvec)
+        return LaneLoads.build(per_seg, C, Dt, start, vec, mvec)
 
     def influence(self, lane, s: np.ndarray, offset: float = 0.0) -> np.ndarray:
         """Influence lines (len(s), nq): each quantity's vehicle part under a unit downward

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "453e6b263fbb91a9a889b321d5e48bd92c8eb818d1bbba1b8e6b496b91f1c882"
+DEPENDENCIES_SHA256 = "f52fbbb3b81858af113fc0b88098d1a6b62da7a8e5fbfa814fb2ac6b2fae264b"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

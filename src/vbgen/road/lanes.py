@@ -68,6 +68,7 @@ class _Girder:
     A: np.ndarray = field(default=None, repr=False)      # (n, 4, k) N coefficients of ξ^0..ξ^3
     D: np.ndarray = field(default=None, repr=False)      # (n, 2, k) torsion coefficients of y·ξ^0..1
     cols: np.ndarray = field(default=None, repr=False)   # (n, k) free DOFs, −1 padded
+    full: tuple = field(default=None, repr=False)        # (C, Dt) over the 12 full DOFs, p, q
 
 
 class Lane:
@@ -187,6 +188,20 @@ class Lane:
         e = np.ascontiguousarray(np.broadcast_to(np.asarray(e, dtype=np.float64), s.shape))
         return _placement_kernel(s, e, self.approach, self.bridge_length, self._lo, self._hi,
                                  self.girder_y, self._first, self._st, self._len, self._shift)
+
+    def segment_shapes(self) -> tuple[np.ndarray, ...]:
+        """Per segment (the order of :meth:`placements`): the shape coefficients over the 12
+        full DOFs of its two nodes in travel order, C (nseg, 4, 12) of ξ^0..ξ^3 and Dt
+        (nseg, 2, 12) of y·ξ^0..1 (before restraints and links: a load's share on a support
+        DOF is there), its first node's position (nseg, 3), the vector to its second (nseg, 3)
+        and the horizontal unit m (nseg, 3) whose rotation moves an offset point vertically."""
+        C = np.concatenate([g.full[0] for g in self._girders])
+        Dt = np.concatenate([g.full[1] for g in self._girders])
+        p = np.concatenate([g.full[2] for g in self._girders])
+        vec = np.concatenate([g.full[3] for g in self._girders]) - p
+        zt = np.cross(_Z, vec)
+        m = np.cross(zt, _Z) / np.linalg.norm(zt, axis=1)[:, None]
+        return C, Dt, p, vec, m
 
     def displacement(self, s: np.ndarray, e: np.ndarray, u_free: np.ndarray
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -450,7 +465,7 @@ def _girder_data(model, rows: list[int], elements: list[int]) -> _Girder:
     np.add.at(coef_free, (elem[ok], part[ok], slot_of_key[pos[ok]]), val[ok])
     stations = np.concatenate([[0.0], np.cumsum(L)])
     return _Girder(rows=rows_a, elements=list(elements), stations=stations,
-                   A=coef_free[:, :4], D=coef_free[:, 4:], cols=cols)
+                   A=coef_free[:, :4], D=coef_free[:, 4:], cols=cols, full=(C, Dt, p, q))
 
 
 def build_lanes(model, node: Node | None = None) -> list[Lane]:

@@ -96,7 +96,6 @@ class ForceRecorder:
         if want_static:
             out_static[:] = self.dead
             if self.W is not None:
-                from .simulate import _static_add
                 for dofs, N, fst in self.system.contact_shapes(t):
                     _static_add(dofs, N, fst, self.W, out_static)
             else:
@@ -176,3 +175,18 @@ def _extremes(t, q, dead, qmax, qmin, tmax, tmin, live):  # pragma: no cover - c
         d = abs(x - dead[i])
         if d > live[i]:
             live[i] = d
+
+
+@njit(cache=True)
+def _static_add(dofs, N, fst, W, out):  # pragma: no cover - compiled
+    """out += Σ over contacts on the bridge of the static contact load −N·Fst times the rows
+    W[dofs] (W = K⁻¹ cᵀ): the static companion R_s = c·K⁻¹·f(t) without forming f."""
+    n, w = dofs.shape
+    no = W.shape[1]
+    for i in range(n):
+        for a in range(w):
+            d = dofs[i, a]
+            if d >= 0:
+                f = -(N[i, a] * fst[i])
+                for o in range(no):
+                    out[o] += f * W[d, o]

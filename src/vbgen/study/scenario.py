@@ -196,17 +196,8 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     _check_steps(t_end, dt, vehicles, root, inode)
     n_steps = max(int(math.ceil(t_end / dt - 1e-9)), 1)
     _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
-    bridge_outputs, point_outputs, vehicle_outputs = [], [], []
-    contact_forces = True
-    forces, envelope_forces, envelopes = None, None, []
-    if onode is not None:
-        _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs,
-                       vehicle_outputs, problems)
-        contact_forces = boolean(onode, "contact_forces", problems, default=True)
-        from .force_outputs import parse_envelopes, parse_force_outputs
-        taken = {o.name for o in bridge_outputs}
-        forces = parse_force_outputs(onode, bridge, lanes, problems, taken)
-        envelope_forces, envelopes = parse_envelopes(onode, bridge, lanes, problems, taken)
+    (bridge_outputs, point_outputs, vehicle_outputs, contact_forces, forces, envelope_forces,
+     envelopes) = _outputs(onode, bridge, lanes, vehicles, problems)
     static_run = boolean(root, "static_run", problems, default=True) if root.is_map() else True
     if onode is not None and not problems:
         problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
@@ -221,6 +212,23 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                     point_outputs, vehicle_outputs, contact_forces, static_run, chk, warnings,
                     {"vehicles_hz": freqs, "bridge_hz": bridge_f}, forces, envelope_forces,
                     envelopes)
+
+
+def _outputs(onode: Node | None, bridge, lanes: dict, vehicles: list, problems) -> tuple:
+    """Every output the ``outputs:`` mapping asks for: (bridge outputs, body points, vehicle
+    DOFs, contact forces on/off, force ForceSet or None, envelope ForceSet or None, envelopes)."""
+    bridge_outputs, point_outputs, vehicle_outputs = [], [], []
+    if onode is None:
+        return bridge_outputs, point_outputs, vehicle_outputs, True, None, None, []
+    _parse_outputs(onode, bridge, lanes, vehicles, bridge_outputs, point_outputs,
+                   vehicle_outputs, problems)
+    contact_forces = boolean(onode, "contact_forces", problems, default=True)
+    from .force_outputs import parse_envelopes, parse_force_outputs
+    taken = {o.name for o in bridge_outputs}
+    forces = parse_force_outputs(onode, bridge, lanes, problems, taken)
+    envelope_forces, envelopes = parse_envelopes(onode, bridge, lanes, problems, taken)
+    return (bridge_outputs, point_outputs, vehicle_outputs, contact_forces, forces,
+            envelope_forces, envelopes)
 
 
 # -- the sections of the file ----------------------------------------------------------------

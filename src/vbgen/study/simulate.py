@@ -21,6 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
+from .force_record import _static_add
 from .results import UNITS, Results, impact_factor
 
 __all__ = ["simulate", "LiftOffWarning", "CoarseStepWarning"]
@@ -374,18 +375,3 @@ def _record_rows(k, u, v, a, nb, ptr, idx, val, bd, bv, ba, vd, vv, va
         vd[k, j] = u[nb + j]
         vv[k, j] = v[nb + j]
         va[k, j] = a[nb + j]
-
-
-@njit(cache=True)
-def _static_add(dofs, N, fst, W, out):  # pragma: no cover - compiled
-    """out += Σ over contacts on the bridge of the static contact load −N·Fst times the rows
-    W[dofs] (W = K⁻¹ cᵀ): the static companion R_s = c·K⁻¹·f(t) without forming f."""
-    n, w = dofs.shape
-    no = W.shape[1]
-    for i in range(n):
-        for a in range(w):
-            d = dofs[i, a]
-            if d >= 0:
-                f = -(N[i, a] * fst[i])
-                for o in range(no):
-                    out[o] += f * W[d, o]
