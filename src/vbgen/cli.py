@@ -27,7 +27,7 @@ from .errors import InputError, VbgenError
 MAX_PRINTED_PROBLEMS = 200
 
 #: Sub-commands in the order ``vbgen --help`` lists them.
-COMMANDS = ("compile", "modes", "roughness", "simulate", "verify", "sweep", "casestudy")
+COMMANDS = ("compile", "modes", "roughness", "simulate", "influence", "verify", "sweep", "casestudy")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -316,6 +316,12 @@ class ForceSet:
                                       np.array(idx, np.int64), np.array(val, float)))
         return out
 
+    def stations(self) -> list[tuple[int, float]]:
+        """(element row, ξ from its first node) of every section station, in request order,
+        each once."""
+        seen = dict.fromkeys((ld.element, ld.xi_station) for ld in self._loads if ld.direct)
+        return list(seen)
+
     # -- model helpers ---------------------------------------------------------------------------
     def _link_children(self) -> dict[int, list[int]]:
         spec = self.model.spec

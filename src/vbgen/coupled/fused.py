@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "f52fbbb3b81858af113fc0b88098d1a6b62da7a8e5fbfa814fb2ac6b2fae264b"
+DEPENDENCIES_SHA256 = "2a947a38344a429df618f24b780344c4ea8154e3e8f9063e83aac6f513570c3e"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

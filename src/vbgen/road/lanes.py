@@ -121,6 +121,13 @@ class Lane:
                 f"approach {self.approach:g} m, exit {self.exit:g} m, offset {self.offset:g} m, w={self.width})")
 
     @property
+    def girders(self) -> tuple:
+        """The girder lines (sorted by lateral position y; the lane's first line has y = 0):
+        each with ``rows`` (node rows in travel order), ``elements``, ``stations`` (m along
+        it), ``y`` and ``shift``."""
+        return tuple(self._girders)
+
+    @property
     def bridge_start(self) -> float:
         """s (m) where the lane enters the bridge."""
         return self.approach

@@ -169,7 +169,7 @@ def girder_line(model, name: str) -> GirderLine | str:
 
 def _lane_line(lane) -> GirderLine:
     """The lane's first girder line (the one its offsets are measured from) in travel order."""
-    g = next(g for g in lane._girders if g.y == 0.0)
+    g = next(g for g in lane.girders if g.y == 0.0)
     els = list(g.elements)
     starts = np.asarray(g.stations[:-1], float)
     nodes = g.rows
