@@ -495,6 +495,8 @@ def _bridge_frequencies(bridge, bridge_modes: int) -> list[float]:
         return []
     try:
         n_modes = min(3 * bridge_modes, bridge.ndof - 1)
+        if n_modes < 1:           # a one-DOF bridge: no modal solve to make (eigsh needs k < n)
+            return []
         derived = _DERIVED.setdefault(bridge, {})
         res = derived.get(("modes", n_modes))
         if res is None:           # the same for every scenario on this model

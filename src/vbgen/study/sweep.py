@@ -1461,7 +1461,9 @@ def sweep_statistics(spec: SweepSpec, records: list[dict]) -> dict:
     dafs: dict[str, list[tuple[Any, float]]] = {}
     for rec in done:
         for name, value in ((rec.get("summary") or {}).get("impact_factors") or {}).items():
-            if value is not None:
+            # an output whose static part is zero (an axial force of an unloaded member) has
+            # no impact factor (NaN): it is left out, not averaged in
+            if value is not None and math.isfinite(float(value)):
                 dafs.setdefault(name, []).append((speed_of(rec), 1.0 + float(value)))
     stats["daf"] = {}
     for name, pairs in dafs.items():

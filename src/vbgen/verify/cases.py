@@ -180,6 +180,22 @@ CASES = {"fryba": lambda: fryba(False), "fryba_damped": lambda: fryba(True), "ya
          "quarter_car": quarter_car, "ground_cross_leave": ground_cross_leave}
 
 
+#: The force-output cases (section forces, reactions, member forces) live in their own modules,
+#: which import :class:`Check` from here: each is looked up when it runs.
+_FORCE_CASES = {"influence_lines": "static_forces", "reaction_sums": "static_forces",
+                "dynamic_equilibrium": "static_forces", "cable_fan": "static_forces"}
+
+
+def _force_case(name: str):
+    def run_case() -> list[Check]:
+        import importlib
+        return importlib.import_module(f"{__package__}.{_FORCE_CASES[name]}").CASES[name]()
+    return run_case
+
+
+CASES.update({name: _force_case(name) for name in _FORCE_CASES})
+
+
 def run_all(names=None) -> list[Check]:
     """Run the named cases (default all) and return every check."""
     rows = []
