@@ -3,7 +3,9 @@
 Cases (src/vbgen/verify/cases.py): fryba, fryba_damped (moving force vs Frýba's series),
 yang_yau (sprung mass vs a modal solution), quarter_car (rigid sinusoidal road vs the analytic
 frequency response), ground_cross_leave (start on the approach, cross, leave); force outputs
-(src/vbgen/verify/static_forces.py): influence_lines (moment, shear, reaction lines of simply
+(src/vbgen/verify/moving_force_sections.py, static_forces.py): moving_force_moment,
+moving_force_moment_damped (midspan moment and support shear of a moving force vs the modal
+series in mode-acceleration form), influence_lines (moment, shear, reaction lines of simply
 supported and two-span beams vs closed forms), reaction_sums (static reactions vs the weights),
 dynamic_equilibrium (reactions, inertia, damping and contact forces of a Newmark run),
 cable_fan (stay forces of a truss and a fan vs hand calculations). Exit status 0

@@ -182,7 +182,9 @@ CASES = {"fryba": lambda: fryba(False), "fryba_damped": lambda: fryba(True), "ya
 
 #: The force-output cases (section forces, reactions, member forces) live in their own modules,
 #: which import :class:`Check` from here: each is looked up when it runs.
-_FORCE_CASES = {"influence_lines": "static_forces", "reaction_sums": "static_forces",
+_FORCE_CASES = {"moving_force_moment": "moving_force_sections",
+                "moving_force_moment_damped": "moving_force_sections",
+                "influence_lines": "static_forces", "reaction_sums": "static_forces",
                 "dynamic_equilibrium": "static_forces", "cable_fan": "static_forces"}
 
 
