@@ -216,3 +216,37 @@ def test_cable_dead_force_is_its_tension_when_nothing_else_loads_it(tmp_path):
     fs.add_axial("d", 1, "cable")
     fs.finish()
     np.testing.assert_allclose(fs.dead, [2.0e5, 2.0e5], rtol=1e-9)
+
+
+def _ss_flexibility(L, x, a, EI, GAs):
+    """Deflection at x of a simply supported beam under a unit load at a: bending (EI) plus
+    shear (G·A_s) flexibility, by the force method."""
+    lo, hi = min(x, a), max(x, a)
+    b = L - hi
+    bend = b * lo * (L**2 - b**2 - lo**2) / (6 * L * EI)
+    return bend + lo * (L - hi) / (L * GAs)
+
+
+def test_a_two_span_timoshenko_beam_is_exact_for_loads_inside_elements(tmp_path):
+    L1, L2 = 20.0, 28.0
+    E, G, I, As = 3.5e10, 3.5e10 / 2.4, 1.6, 2.67
+    xs = list(np.linspace(0.0, L1, 5)) + list(np.linspace(L1, L1 + L2, 6)[1:])
+    data = {"name": "t2", "dimension": 2,
+            "materials": {"c": {"E": E, "G": G, "density": 2500.0}},
+            "sections": {"g": {"material": "c", "A": 3.0, "I": I, "Az": As, "theory": "timoshenko",
+                               "mass_per_length": 7500.0}},
+            "nodes": [[i, float(x), 0.0, 0.0] for i, x in enumerate(xs)],
+            "elements": [{"id": "g", "chain": [0, len(xs) - 1], "section": "g", "deck": True}],
+            "supports": [{"node": 0, "fix": ["ux", "uz"]}, {"node": 4, "fix": ["uz"]},
+                         {"node": len(xs) - 1, "fix": ["uz"]}],
+            "lanes": [{"name": "l", "chain": [0, len(xs) - 1]}]}
+    model = load_bridge(_write(tmp_path, "t2", data))
+    lane = build_lanes(model)[0]
+    fs = ForceSet(model)
+    fs.add_reaction("mid", 4, ["Fz"], [False, False, True, False, False, False], np.zeros(6), "mid")
+    a = np.array([3.3, 7.1, 12.9, 18.2, 24.7, 33.3, 41.0, 46.5])       # inside elements
+    got = fs.influence(lane, a)[:, 0]
+    L = L1 + L2
+    want = np.array([_ss_flexibility(L, L1, ai, E * I, G * As) for ai in a]) / \
+        _ss_flexibility(L, L1, L1, E * I, G * As)
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())

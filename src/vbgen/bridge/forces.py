@@ -104,6 +104,17 @@ def _transport(frm: np.ndarray, to: np.ndarray) -> np.ndarray:
     return t
 
 
+def _shear_parameters(p: dict, L: float, timoshenko: bool) -> tuple[float, float]:
+    """(Φ_y, Φ_z) of one beam as its matrices have them (elements.beam_matrices)."""
+    if not timoshenko:
+        return 0.0, 0.0
+    E, G = float(p["E"][0]), float(p["G"][0])
+    Iy, Iz, Ay, Az = (float(p[k][0]) for k in ("Iy", "Iz", "Ay", "Az"))
+    phi_y = 12 * E * Iz / (G * Ay * L**2) if Iz > 0 and Ay > 0 else 0.0
+    phi_z = 12 * E * Iy / (G * Az * L**2) if Iy > 0 and Az > 0 else 0.0
+    return phi_y, phi_z
+
+
 def _block(lam: np.ndarray, n: int) -> np.ndarray:
     """blockdiag(Λ, …) with n blocks."""
     out = np.zeros((3 * n, 3 * n))
@@ -112,15 +123,27 @@ def _block(lam: np.ndarray, n: int) -> np.ndarray:
     return out
 
 
-def _interpolation(xi: float, L: float) -> np.ndarray:
-    """4×12 local field at ξ from the 12 local DOFs: rows u_x', u_y', u_z', θ_x'
-    (axial and torsion linear, bending cubic Hermite with θ_z' = du_y'/dx', θ_y' = −du_z'/dx')."""
-    h1, h2 = 1 - 3 * xi**2 + 2 * xi**3, (xi - 2 * xi**2 + xi**3) * L
-    h3, h4 = 3 * xi**2 - 2 * xi**3, (-xi**2 + xi**3) * L
+def _bending(xi: float, L: float, phi: float) -> tuple[float, float, float, float]:
+    """The four bending shape functions at ξ of a beam with shear parameter Φ (Φ = 0: the cubic
+    Hermite functions), for the end displacements and end rotations."""
+    d = 1.0 + phi
+    h1 = (1 - 3 * xi**2 + 2 * xi**3 + phi * (1 - xi)) / d
+    h2 = L * (xi - 2 * xi**2 + xi**3 + phi / 2 * (xi - xi**2)) / d
+    h3 = (3 * xi**2 - 2 * xi**3 + phi * xi) / d
+    h4 = L * (-xi**2 + xi**3 + phi / 2 * (xi**2 - xi)) / d
+    return h1, h2, h3, h4
+
+
+def _interpolation(xi: float, L: float, phi_y: float = 0.0, phi_z: float = 0.0) -> np.ndarray:
+    """4×12 local field at ξ from the 12 local DOFs: rows u_x', u_y', u_z', θ_x' (axial and
+    torsion linear; bending by the element's own shape functions, Φ_y for u_y' with θ_z',
+    Φ_z for u_z' with −θ_y', as the element's stiffness and consistent mass have them)."""
     Nm = np.zeros((4, 12))
     Nm[0, 0], Nm[0, 6] = 1 - xi, xi
-    Nm[1, 1], Nm[1, 5], Nm[1, 7], Nm[1, 11] = h1, h2, h3, h4
-    Nm[2, 2], Nm[2, 4], Nm[2, 8], Nm[2, 10] = h1, -h2, h3, -h4
+    y1, y2, y3, y4 = _bending(xi, L, phi_y)
+    z1, z2, z3, z4 = _bending(xi, L, phi_z)
+    Nm[1, 1], Nm[1, 5], Nm[1, 7], Nm[1, 11] = y1, y2, y3, y4
+    Nm[2, 2], Nm[2, 4], Nm[2, 8], Nm[2, 10] = z1, -z2, z3, -z4
     Nm[3, 3], Nm[3, 9] = 1 - xi, xi
     return Nm
 
@@ -128,7 +151,7 @@ def _interpolation(xi: float, L: float) -> np.ndarray:
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(4)   # exact to degree 7
 
 
-def _inertia_to_station(xs: float, L: float, m: float, im: float) -> np.ndarray:
+def _inertia_to_station(xs: float, L: float, m: float, im: float, phi=(0.0, 0.0)) -> np.ndarray:
     """6×12 local map from the element's local accelerations to the face vector at x' = xs
     of the distributed inertia between the first node and xs: force ∫ m a dx', moment about
     the station ∫ (x' − xs) e_x × m a dx' + ∫ i_m θ̈_x e_x dx'."""
@@ -138,7 +161,7 @@ def _inertia_to_station(xs: float, L: float, m: float, im: float) -> np.ndarray:
     for gx, gw in zip(_GAUSS_X, _GAUSS_W):
         x = 0.5 * xs * (gx + 1.0)
         w = 0.5 * xs * gw
-        Nm = _interpolation(x / L, L)
+        Nm = _interpolation(x / L, L, *phi)
         D[0:3] += w * m * Nm[0:3]
         D[3] += w * im * Nm[3]
         D[4] += -w * m * (x - xs) * Nm[2]
@@ -200,7 +223,9 @@ class ForceSet:
         L = float(els.length[e])
         p = {k: np.array([v[e]]) for k, v in els.props.items()}
         lumped = bool(model.spec.elements[e].lumped) if model.spec is not None else False
+        self._phi = (0.0, 0.0)
         if els.kind[e] == "beam":
+            self._phi = _shear_parameters(p, L, bool(els.timoshenko[e]))
             orient = np.array([lam[1]])
             Kg, Mg, _, _ = el.beam_matrices(xyz[[n1]], xyz[[n2]], orient, p["E"], p["G"], p["A"],
                                             p["Iy"], p["Iz"], p["J"], p["Ay"], p["Az"], p["m"],
@@ -218,7 +243,7 @@ class ForceSet:
         lam6 = _block(lam, 2)
         A = lam6 @ _transport(X1, Xs)                    # global node-1 vector → local face
         D = np.zeros((6, 12)) if lumped else _inertia_to_station(
-            xs, L, float(els.props["m"][e]), float(els.props["im"][e])) @ _block(lam, 4)
+            xs, L, float(els.props["m"][e]), float(els.props["im"][e]), self._phi) @ _block(lam, 4)
         out = []
         for comp in components:
             i, sgn = section_sign(comp)
@@ -236,7 +261,7 @@ class ForceSet:
     def add_deflection(self, name: str, e: int, xi: float, components, label: str) -> list[int]:
         """Displacement (global ux, uy, uz) of the axis of beam ``e`` at ξ = ``xi``."""
         dofs, lam, L, _, _, _, _ = self._element_data(e)
-        field_ = lam.T @ _interpolation(xi, L)[0:3] @ _block(lam, 4)     # (3, 12) global
+        field_ = lam.T @ _interpolation(xi, L, *self._phi)[0:3] @ _block(lam, 4)   # (3, 12) global
         out = []
         for comp in components:
             row = field_[DEFLECTION_COMPONENTS.index(comp)]

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "2a947a38344a429df618f24b780344c4ea8154e3e8f9063e83aac6f513570c3e"
+DEPENDENCIES_SHA256 = "7f80eff8e17c4b1569772424eadb00681dd0e6f59d719baa57121583e395d120"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

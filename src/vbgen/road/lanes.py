@@ -13,7 +13,7 @@ Per element (two nodes P → Q in the direction of travel, length L, ξ = distan
 
 * the axis displacement in the element's own axes (x', y', z'): u_x' linear, u_y' and u_z'
   Hermite cubics with the end slopes du_z'/dx' = −θ_y', du_y'/dx' = +θ_z' (Euler–Bernoulli
-  kinematics; for a Timoshenko element the same cubic is used);
+  kinematics; a Timoshenko element's own shear-deformable cubics, with Φ = 12EI/(G A_s L²));
 * its vertical component w_axis = Z·(x' u_x' + y' u_y' + z' u_z');
 * torsion: the section rotation, interpolated linearly, moves a point at lateral offset y (left
   of travel) by y·θ·m vertically, m = ((Z × t) × Z)/|Z × t| (t the travel direction); for a
@@ -379,13 +379,31 @@ def _placement_kernel(s, e, approach, blen, lo_e, hi_e, gy, first, st, ln, shift
 # ---------------------------------------------------------------------------------------------
 
 
-def _element_coefficients(p: np.ndarray, q: np.ndarray, axes: np.ndarray
+def _bending_basis(phi: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Monomial coefficients (ne, 4) in ξ of the four bending shape functions (end values and
+    end slopes/L) of a beam whose shear parameter is Φ = 12EI/(G A_s L²): the homogeneous
+    solution of Timoshenko's beam, the cubic Hermite functions at Φ = 0 (Euler–Bernoulli)."""
+    phi = np.asarray(phi, float)[:, None]
+    d = 1.0 + phi
+    one = np.ones_like(phi)
+    zero = np.zeros_like(phi)
+    H1 = np.concatenate([1.0 + phi, -phi, -3.0 * one, 2.0 * one], axis=1) / d
+    H2 = np.concatenate([zero, 1.0 + phi / 2, -2.0 - phi / 2, one], axis=1) / d
+    H3 = np.concatenate([zero, phi, 3.0 * one, -2.0 * one], axis=1) / d
+    H4 = np.concatenate([zero, -phi / 2, -1.0 + phi / 2, one], axis=1) / d
+    return H1, H2, H3, H4
+
+
+def _element_coefficients(p: np.ndarray, q: np.ndarray, axes: np.ndarray,
+                          phi_y: np.ndarray | None = None, phi_z: np.ndarray | None = None
                           ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Coefficients of w(ξ, y) in the 12 full DOFs (u_P, θ_P, u_Q, θ_Q) of each element.
 
     ``p``, ``q`` (ne, 3) the travel-order node positions, ``axes`` (ne, 3, 3) rows x', y', z' of
-    each element (its own orientation; x' may point against travel). Returns C (ne, 4, 12) for
-    ξ^0..ξ^3, Dt (ne, 2, 12) for y·ξ^0..1, and L (ne,).
+    each element (its own orientation; x' may point against travel); ``phi_y``, ``phi_z`` the
+    shear parameters of bending in x'–y' and x'–z' (zero, the default: Euler–Bernoulli), so
+    a Timoshenko element's load and kinematics use its own displacement field. Returns C
+    (ne, 4, 12) for ξ^0..ξ^3, Dt (ne, 2, 12) for y·ξ^0..1, and L (ne,).
     """
     d = q - p
     L = np.linalg.norm(d, axis=1)
@@ -393,29 +411,29 @@ def _element_coefficients(p: np.ndarray, q: np.ndarray, axes: np.ndarray
     ex, ey, ez = axes[:, 0], axes[:, 1], axes[:, 2]
     sign = np.where(np.einsum("ij,ij->i", ex, t) > 0, 1.0, -1.0)   # d/d(travel) = sign · d/dx'
     a, b, c = ex[:, 2], ey[:, 2], ez[:, 2]                            # Z in local axes
-    # Hermite basis in ξ as monomial coefficients (ξ^0..ξ^3), and the linear pair
-    H1 = np.array([1.0, 0.0, -3.0, 2.0])
-    H2 = np.array([0.0, 1.0, -2.0, 1.0])
-    H3 = np.array([0.0, 0.0, 3.0, -2.0])
-    H4 = np.array([0.0, 0.0, -1.0, 1.0])
+    # bending bases in ξ as monomial coefficients (ξ^0..ξ^3), per element, and the linear pair
+    ne = len(L)
+    Hy = _bending_basis(np.zeros(ne) if phi_y is None else phi_y)
+    Hz = _bending_basis(np.zeros(ne) if phi_z is None else phi_z)
     l0 = np.array([1.0, -1.0, 0.0, 0.0])
     l1 = np.array([0.0, 1.0, 0.0, 0.0])
     o = lambda f, h, v: f[:, None, None] * h[None, :, None] * v[:, None, :]  # noqa: E731
+    oe = lambda f, h, v: f[:, None, None] * h[:, :, None] * v[:, None, :]  # noqa: E731  (h per element)
     sl = sign * L
-    C = np.zeros((len(L), 4, 12))
+    C = np.zeros((ne, 4, 12))
     # axial component, linear
     C[:, :, 0:3] += o(a, l0, ex)
     C[:, :, 6:9] += o(a, l1, ex)
-    # u_y' Hermite, slope along travel = sign·θ_z'
-    C[:, :, 0:3] += o(b, H1, ey)
-    C[:, :, 3:6] += o(b * sl, H2, ez)
-    C[:, :, 6:9] += o(b, H3, ey)
-    C[:, :, 9:12] += o(b * sl, H4, ez)
-    # u_z' Hermite, slope along travel = −sign·θ_y'
-    C[:, :, 0:3] += o(c, H1, ez)
-    C[:, :, 3:6] -= o(c * sl, H2, ey)
-    C[:, :, 6:9] += o(c, H3, ez)
-    C[:, :, 9:12] -= o(c * sl, H4, ey)
+    # u_y' (bending in x'–y'), slope along travel = sign·θ_z'
+    C[:, :, 0:3] += oe(b, Hy[0], ey)
+    C[:, :, 3:6] += oe(b * sl, Hy[1], ez)
+    C[:, :, 6:9] += oe(b, Hy[2], ey)
+    C[:, :, 9:12] += oe(b * sl, Hy[3], ez)
+    # u_z' (bending in x'–z'), slope along travel = −sign·θ_y'
+    C[:, :, 0:3] += oe(c, Hz[0], ez)
+    C[:, :, 3:6] -= oe(c * sl, Hz[1], ey)
+    C[:, :, 6:9] += oe(c, Hz[2], ez)
+    C[:, :, 9:12] -= oe(c * sl, Hz[3], ey)
     # torsion: w = y·θ(ξ)·m, θ linear, m = ((Z × t) × Z)/|Z × t|
     zt = np.cross(_Z, t)
     m = np.cross(zt, _Z) / np.linalg.norm(zt, axis=1)[:, None]
@@ -434,6 +452,31 @@ def _default_axes(p: np.ndarray, q: np.ndarray) -> np.ndarray:
     return np.stack([ex, ey, np.cross(ex, ey)], axis=1)
 
 
+def L_of(p: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """Lengths of the segments p → q."""
+    return np.linalg.norm(q - p, axis=1)
+
+
+def _shear_parameters(model, els: np.ndarray, L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Φ_y = 12 E Iz/(G Ay L²) and Φ_z = 12 E Iy/(G Az L²) of the girder's elements (zero for
+    Euler–Bernoulli beams and for imported models), as the element matrices use them."""
+    ne = len(els)
+    phi_y, phi_z = np.zeros(ne), np.zeros(ne)
+    table = model.elements
+    if len(table) == 0 or not hasattr(table, "timoshenko"):
+        return phi_y, phi_z
+    e = np.maximum(els, 0)
+    pr = table.props
+    timo = (els >= 0) & np.asarray(table.timoshenko, bool)[e]
+    if not timo.any() or not all(k in pr for k in ("E", "G", "Iy", "Iz", "Ay", "Az")):
+        return phi_y, phi_z
+    E, G, Iy, Iz, Ay, Az = (np.asarray(pr[k], float)[e] for k in ("E", "G", "Iy", "Iz", "Ay", "Az"))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        py = np.where(timo & (Iz > 0) & (Ay > 0), 12 * E * Iz / (G * Ay * L**2), 0.0)
+        pz = np.where(timo & (Iy > 0) & (Az > 0), 12 * E * Iy / (G * Az * L**2), 0.0)
+    return np.nan_to_num(py), np.nan_to_num(pz)
+
+
 def _girder_data(model, rows: list[int], elements: list[int]) -> _Girder:
     """Per-element shape coefficients of one girder line over the free DOFs (vectorised)."""
     xyz = model.nodes.xyz
@@ -444,7 +487,7 @@ def _girder_data(model, rows: list[int], elements: list[int]) -> _Girder:
     axes = model.elements.axes[np.maximum(els, 0)] if len(model.elements) else np.zeros((ne, 3, 3))
     if np.any(els < 0):
         axes = np.where((els < 0)[:, None, None], _default_axes(p, q), axes)
-    C, Dt, L = _element_coefficients(p, q, axes)
+    C, Dt, L = _element_coefficients(p, q, axes, *_shear_parameters(model, els, L_of(p, q)))
     # coefficients over full DOFs → over free DOFs, all elements at once: S (6·ne, 6n) @ T
     full = np.concatenate([6 * rows_a[:-1, None] + np.arange(6), 6 * rows_a[1:, None] + np.arange(6)], axis=1)
     coef = np.concatenate([C, Dt], axis=1)                           # (ne, 6, 12)
