@@ -54,10 +54,22 @@ def run(args) -> int:
     print(f"vbgen simulate: {s['steps']} steps of {s['dt']:.4g} s to t = {s['t_end']:.4g} s "
           f"({s['integrator']['method']}, solver {s['solver']}, {s['timers']['wall']:.1f} s)")
     for name, out in s["outputs"].items():
+        if "dead" in out and not name.endswith(".static") and "max" in out:
+            # a force output: its range over the run (dead load included) and the DAF
+            imp = s["impact_factors"].get(name)
+            extra = f"   impact factor {imp:.4f}" if imp is not None and imp == imp else ""
+            print(f"  {name:<24} {out['min']:.6g} … {out['max']:.6g} {out['unit']} "
+                  f"(dead {out['dead']:.6g}){extra}")
+            continue
         if "." in name or "/" in name:
             continue
         extra = f"   impact factor {s['impact_factors'][name]:.4f}" if name in s["impact_factors"] else ""
         print(f"  {name:<24} max |{out['quantity']}| = {out['max_abs']:.6g} {out['unit']}{extra}")
+    for env, item in (s.get("envelopes") or {}).items():
+        for comp, c in item["components"].items():
+            daf = f", DAF there {c['daf_at_critical']:.4f}" if "daf_at_critical" in c else ""
+            print(f"  envelope {env} {comp:<4} most loaded at x = {c['x_critical']:.6g} m: "
+                  f"{c['min']:.6g} … {c['max']:.6g} {c['unit']}{daf}")
     print(f"wrote {', '.join(str(p) for p in paths[:2])} and {len(paths) - 2} plot(s)")
     if not results.complete:
         print(f"error: {s['error']}", file=sys.stderr)

@@ -67,6 +67,7 @@ def force_summary(sc, times, arr, outputs: dict, impact: dict, entry) -> None:
             es["dead"] = float(fs.dead[j])
             outputs[f"{q.name}.static"] = es
             impact[q.name] = live_impact_factor(arr["fo"][:, j], arr["fs"][:, j], fs.dead[j])
+            e["daf"] = 1.0 + impact[q.name]          # the DAF of eq. (37): one line per output
 
 
 def _grid(sc, erec):
@@ -97,8 +98,12 @@ def envelope_data(sc, erec, data: dict, coords: dict) -> None:
         if erec.static:
             data[f"{env.name}_static_max"] = ((st, cp), erec.smax[idx], dict(attrs))
             data[f"{env.name}_static_min"] = ((st, cp), erec.smin[idx], dict(attrs))
+            # where the static part is round-off (the moment at a pinned end) the ratio is noise:
+            # NaN below 1e-6 of the component's largest static part along the line
+            sl = erec.slive_max[idx]
+            floor = 1e-6 * np.max(sl, axis=0, initial=0.0)
             with np.errstate(divide="ignore", invalid="ignore"):
-                daf = np.where(erec.slive_max[idx] > 0, erec.live_max[idx] / erec.slive_max[idx], np.nan)
+                daf = np.where((sl > floor) & (sl > 0), erec.live_max[idx] / sl, np.nan)
             data[f"{env.name}_daf"] = ((st, cp), daf, {"units": "1", "long_name":
                                        "dynamic amplification: max |dynamic − dead| / max |static − dead|"})
 
@@ -169,8 +174,9 @@ def plot_forces(ds, out, write) -> list:
 
 
 def plot_envelopes(ds, out, write) -> list:
-    """<name>_envelope.png per envelope: max and min along the line, dynamic (solid) and
-    static (dashed) per component, and the DAF along the line."""
+    """<name>_envelope.png per envelope: the vehicles' part (max and min less the dead load)
+    along the line, dynamic (solid) and static (dashed) per component, and the DAF along the
+    line. The dead load is a constant per station; the NetCDF has it and the totals."""
     import matplotlib.pyplot as plt
     paths = []
     names = [str(k)[:-len("_max")] for k in ds.data_vars if str(k).endswith("_max")
@@ -183,14 +189,17 @@ def plot_envelopes(ds, out, write) -> list:
         daf = f"{name}_daf" in ds
         n = len(comps) + (1 if daf else 0)
         fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
+        dead = ds[f"{name}_dead"].values
         for j, c in enumerate(comps):
             ax = axes[j, 0]
-            ax.plot(x, ds[f"{name}_max"].values[:, j], color="C0", lw=1.0, label="dynamic max/min")
-            ax.plot(x, ds[f"{name}_min"].values[:, j], color="C0", lw=1.0)
+            ax.plot(x, ds[f"{name}_max"].values[:, j] - dead[:, j], color="C0", lw=1.0,
+                    label="dynamic max/min")
+            ax.plot(x, ds[f"{name}_min"].values[:, j] - dead[:, j], color="C0", lw=1.0)
             if f"{name}_static_max" in ds:
-                ax.plot(x, ds[f"{name}_static_max"].values[:, j], color="C1", lw=1.0, ls="--",
-                        label="static max/min")
-                ax.plot(x, ds[f"{name}_static_min"].values[:, j], color="C1", lw=1.0, ls="--")
+                ax.plot(x, ds[f"{name}_static_max"].values[:, j] - dead[:, j], color="C1", lw=1.0,
+                        ls="--", label="static max/min")
+                ax.plot(x, ds[f"{name}_static_min"].values[:, j] - dead[:, j], color="C1", lw=1.0,
+                        ls="--")
             ax.set_ylabel(f"{c} ({units[j]})")
             ax.grid(True, lw=0.3)
             if j == 0:
@@ -203,7 +212,8 @@ def plot_envelopes(ds, out, write) -> list:
             ax.grid(True, lw=0.3)
             ax.legend(fontsize=7, loc="best")
         axes[-1, 0].set_xlabel("distance along the girder line (m)")
-        axes[0, 0].set_title(f"envelope {name}" + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
+        axes[0, 0].set_title(f"envelope {name}: vehicles' part (dead load removed)"
+                             + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
         fig.tight_layout()
         paths.append(write(fig, out / f"{name}_envelope.png"))
     return paths
