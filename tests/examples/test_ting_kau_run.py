@@ -4,10 +4,18 @@ Short runs only (a few seconds of simulated time), each against an independent r
 
 * the static companion (outputs by reciprocity, K⁻¹ applied to the output selectors) against a
   direct `model.static` solve of the same tyre loads, read back through the full-DOF map `T`;
+* the force outputs of the same run: the carriageway moment at A (the sum of its three
+  girders) against the influence line of the moment (a unit load through the lane's shape
+  functions, by reciprocity) evaluated at every tyre, and the static reactions of every support
+  (end piers, tower foundations) against the weight of the trucks on the deck (global vertical
+  equilibrium), their dead-load values against the bridge's self-weight M g;
 * the Table 1 vehicle weight (hand sum of the masses × 9.80 m/s²) against the total contact
   force of a vehicle at rest on smooth ground, and a bridge that stays exactly at rest while
   nothing is on it;
-* the whole command on a one-vehicle, two-second study: every table and figure written;
+* the whole command on a one-vehicle, two-second study: every table and figure written; the
+  force table's impact factors against eq. (37) evaluated here on the histories in the run's
+  response.nc, the stay table's ranges against those histories and its ranking against every
+  stay's range in the run's summary.json;
 * every mistake of a bad scenario reported together with its line, and the same messages from
   `vbgen simulate` and `vbgen casestudy` (the case study runs through vbgen.simulate and its
   scenario loader; it has no reader of its own).
@@ -62,8 +70,65 @@ def test_static_companion_matches_a_direct_static_solve():
     res = cs.run_scenario(d, EX, file="scenario.yaml")
     for k in (0, 1):
         _check_static_at(res, d, k)
+        _check_static_forces_at(res, d, k)
     # the loaded span goes down under three trucks near A
     assert float(res.dataset["static_displacement"].isel(time=0).sel(output="A.uz")) < -0.05
+    _check_dead_reactions(res)
+
+
+def _force(ds, name, var="force_static"):
+    """A force output's history (or dead value) in a case-study dataset."""
+    return ds[var].sel(force_output=name).values
+
+
+def _check_static_forces_at(res, d, k):
+    """At record k (trucks moved k·dt·u): the static companion of the carriageway moment at A
+    (GNC + GNI + GNO) equals Σ over the tyres of F_st × the moment's influence line at the
+    tyre (vbgen.bridge.forces.ForceSet.influence: unit loads, by reciprocity); the static
+    vehicles' part of every support's Fz sums to the trucks' weight (all on the deck)."""
+    from vbgen.bridge.forces import ForceSet
+    from vbgen.road.lanes import build_lanes, lane_by_name
+    from vbgen.study.force_outputs import girder_line
+    import vbgen_generated.tractor_trailer as tt
+
+    ds = res.dataset
+    moved = float(ds["time"][k]) * 40 / 3.6
+    model = cs.load_model(str(EX / "bridge.yaml"))
+    lane = lane_by_name(build_lanes(model), "lane2")
+    fs = ForceSet(model)
+    for g in ("GNC", "GNI", "GNO"):
+        e, xi = girder_line(model, g).locate(351.0)
+        fs.add_section(g, e, xi, ["My"], f"{g} at A")
+    Fst = tt.static_contact_forces()
+    cx, cy = tt.contact_positions()
+    expect = sum(Fst[c] * fs.influence(lane, np.array([v["start"] + moved + cx[c]]),
+                                       lane.offset + cy[c])[0].sum()
+                 for v in d["vehicles"] for c in range(len(Fst)))
+    terms = cs.FORCE_ROWS["moment_A"][3]
+    assert [n for n, _ in terms] == ["A_GNC.My", "A_GNI.My", "A_GNO.My"]
+    got = sum(_force(ds, n)[k] - _force(ds, n, "force_dead") for n, _ in terms)
+    assert got == pytest.approx(expect, rel=1e-8)
+    assert expect < -1e5          # trucks 20-75 m before A: A is in the hogging lobe
+    supports = [n for n in ds["force_output"].values if str(n).startswith(("end", "base"))]
+    assert len(supports) == 7     # 4 end-pier bearings, 3 tower foundations
+    live = sum(_force(ds, n)[k] - _force(ds, n, "force_dead") for n in supports)
+    assert live == pytest.approx(len(d["vehicles"]) * TABLE1_WEIGHT, rel=1e-9)
+
+
+def _check_dead_reactions(res):
+    """The supports' dead-load Fz sum to the bridge's self-weight g·Σm (the stay tensions T0
+    are internal), and the run's summary holds every force row and stay."""
+    model = cs.load_model(str(EX / "bridge.yaml"))
+    ds = res.dataset
+    ez = np.zeros(model.M_full.shape[0])
+    ez[2::6] = 1.0
+    weight = model.gravity * float(ez @ (model.M_full @ ez))
+    dead = sum(float(_force(ds, str(n), "force_dead")) for n in ds["force_output"].values
+               if str(n).startswith(("end", "base")))
+    assert dead == pytest.approx(weight, rel=1e-9)
+    forces = res.summary["forces"]
+    assert set(forces["rows"]) == set(cs.FORCE_ROWS)
+    assert len(forces["stays"]) == 384
 
 
 def _check_static_at(res, d, k):
@@ -138,8 +203,64 @@ def test_casestudy_command_writes_tables_and_figures(tmp_path):
     expect = max(stored["outputs"]["A.uz"]["max_abs"], stored["outputs"]["B.uz"]["max_abs"])
     assert float(row["mean"]) == pytest.approx(expect, rel=1e-12)
     assert float(row["paper"]) == 0.281
+    _check_force_tables(out, summ, stored)
     # a second call finds the run complete and does not rerun it
     assert main(["casestudy", str(study), "-o", str(out), "--quiet"]) == 0
+
+
+def _eq37(q, qs, dead):
+    """Eq. (37) on the vehicles' part, computed here: (max|q − dead| − max|q_s − dead|) / the
+    latter."""
+    rd, rs = np.max(np.abs(q - dead)), np.max(np.abs(qs - dead))
+    return (rd - rs) / rs
+
+
+def _check_force_tables(out, summ, stored):
+    """forces.csv, stay_ranges.csv, table2.md and summary.json of a one-run study: every force
+    row's R_d, R_s and I against the histories of response.nc summed by the row's terms; the
+    listed stays against their histories and against the ranking of every stay's range."""
+    import xarray as xr
+
+    run_id = summ["runs"][0]["run_id"]
+    with xr.open_dataset(out / "runs" / run_id / "response.nc", engine="h5netcdf") as ds:
+        ds = ds.load()
+    rows = list(csv.DictReader((out / "forces.csv").open()))
+    assert [r["key"] for r in rows] == list(cs.FORCE_ROWS)
+    for r in rows:
+        assert r["speed_kmh"] == "40" and r["n"] == "1" and r["paper"] == ""
+        terms = cs.FORCE_ROWS[r["key"]][3]
+        q = sum(c * _force(ds, n, "force") for n, c in terms)
+        qs = sum(c * _force(ds, n) for n, c in terms)
+        dead = sum(c * float(_force(ds, n, "force_dead")) for n, c in terms)
+        assert float(r["dead"]) == pytest.approx(dead, rel=1e-12)
+        assert float(r["R_d_mean"]) == pytest.approx(np.max(np.abs(q - dead)), rel=1e-9)
+        assert float(r["R_s"]) == pytest.approx(np.max(np.abs(qs - dead)), rel=1e-9)
+        assert float(r["I_mean"]) == pytest.approx(_eq37(q, qs, dead), rel=1e-9, abs=1e-12)
+    # the bearings are compressed by the dead load: a positive upward reaction on the deck
+    bearing = next(r for r in rows if r["key"] == "bearings_T1")
+    assert float(bearing["dead"]) > 0
+    stays = list(csv.DictReader((out / "stay_ranges.csv").open()))
+    assert len(stays) == cs.STAYS_LISTED
+    every = stored["forces"]["stays"]
+    assert len(every) == 384
+    largest = sorted(every, key=lambda e: -every[e]["range"])[:cs.STAYS_LISTED]
+    assert [r["stay"] for r in stays] == largest
+    for r in stays:
+        name = f"{cs.STAY_MEMBER}:{r['stay']}.N"
+        q, qs = _force(ds, name, "force"), _force(ds, name)
+        dead = float(_force(ds, name, "force_dead"))
+        assert float(r["range_mean"]) == pytest.approx(q.max() - q.min(), rel=1e-9)
+        assert float(r["static_range"]) == pytest.approx(qs.max() - qs.min(), rel=1e-9)
+        assert float(r["I_mean"]) == pytest.approx(_eq37(q, qs, dead), rel=1e-9, abs=1e-12)
+        assert r["where"] and float(r["T0"]) > 0
+    # response.nc keeps the histories of the stays with the largest ranges only
+    kept = [str(n) for n in ds["force_output"].values if str(n).startswith(cs.STAY_MEMBER + ":")]
+    assert len(kept) == cs.STAY_HISTORIES_KEPT
+    md = (out / "table2.md").read_text()
+    assert "Section forces, reactions and stay ranges (not in the paper)" in md
+    assert "Guo & Xu (2001) give no section forces" in md
+    assert "not in the paper" in summ["forces"]["note"]
+    assert [r["key"] for r in summ["forces"]["rows"]] == list(cs.FORCE_ROWS)
 
 
 def _bad_copy(tmp_path: Path, *mistakes: tuple[str, str]) -> Path:

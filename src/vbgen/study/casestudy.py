@@ -11,16 +11,23 @@ the same positions, as static loads (their static tyre forces through the lane's
 functions) on the same bridge, solved exactly, which gives R_s of eq. (37).
 
 OUTDIR then holds figure4_road_profile.png ... figure9_tractor_vertical.png, table2.csv,
-table2.md, impact_factors.csv and summary.json. docs/case_study.md explains the setting, every
-modelling choice and the comparison with the paper. The command ``vbgen casestudy``
+table2.md, impact_factors.csv, forces.csv, stay_ranges.csv and summary.json. Beside Table 2
+(which the paper gives) the study tabulates what it does not give: the bending moments at A and
+B, the vertical reactions at the towers and the end piers and the ranges of the most loaded
+stays, each with its static companion and its impact factor (:data:`FORCE_ROWS`, the
+scenario's ``outputs.sections / reactions / members``; docs/section-forces.md).
+docs/case_study.md explains the setting, every modelling choice and the comparison with the
+paper. The command ``vbgen casestudy``
 (:mod:`vbgen.commands.casestudy`) parses its arguments, calls :func:`run_study` and prints.
 
 Stages (one function each): read the study (:func:`load_study`: sweep file → runs, the base
 scenario validated by :func:`vbgen.study.scenario.load_scenario` with every problem reported
 together, exactly as ``vbgen simulate`` reports it) → run each (:func:`run_scenario`:
 ``vbgen.simulate`` → the section points' north-girder uz, section rotation and rx with their
-static companion, the vehicle output → :class:`CaseResults`) → tables (:func:`table2`,
-:func:`impact_factors`) → figures (:func:`write_figures`).
+static companion, the vehicle output, the force rows and every stay's range
+(:func:`_case_forces`) → :class:`CaseResults`) → tables (:func:`table2`,
+:func:`impact_factors`, :func:`force_table`, :func:`stay_table`) → figures
+(:func:`write_figures`).
 """
 
 from __future__ import annotations
@@ -45,6 +52,63 @@ PAPER_TABLE2 = {
     "vehicle_vertical_acceleration": ("Vehicle vertical acceleration", "m/s²", (3.117, 4.455, 5.216)),
 }
 PAPER_IMPACT_B = (0.0203, 0.0482, 0.0595)
+
+#: The towers of examples/ting_kau/bridge.yaml: (index, name, x in m).
+_TOWERS = ((0, "Ting Kau", 127.0), (1, "central", 575.0), (2, "Tsing Yi", 1050.0))
+#: Points A and B (x in m) and the loaded (north) carriageway's girders there.
+_POINTS_X = (("A", 351.0), ("B", 812.5))
+_NORTH_GIRDERS = (("GNC", "north central girder GNC"), ("GNI", "north inner side girder GNI"),
+                  ("GNO", "north outer side girder GNO"))
+
+
+def _force_rows() -> dict:
+    """The rows of :data:`FORCE_ROWS`, in their order."""
+    rows = {}
+    for p, x in _POINTS_X:
+        rows[f"moment_{p}"] = ("Bending moment My, north carriageway (GNC + GNI + GNO)", "N·m",
+                               f"{p}, x = {x:g} m",
+                               tuple((f"{p}_{g}.My", 1.0) for g, _ in _NORTH_GIRDERS))
+    for p, x in _POINTS_X:
+        for g, what in _NORTH_GIRDERS:
+            rows[f"moment_{p}_{g}"] = (f"Bending moment My, {what}", "N·m", f"{p}, x = {x:g} m",
+                                       ((f"{p}_{g}.My", 1.0),))
+    for t, name, x in _TOWERS:
+        label = f"Vertical bearing reaction, deck on the {name} tower (4 bearings)"
+        rows[f"bearings_T{t}"] = (label, "N", f"tower {t}, x = {x:g} m",
+                                  tuple((f"bearings_T{t}:BR{t}{b}.Fz", -1.0)
+                                        for b in ("NI", "NO", "SI", "SO")))
+    rows["end_0"] = ("Vertical reaction, Ting Kau end pier (2 hold-down bearings)", "N",
+                     "x = 0 m", (("end0_N.Fz", 1.0), ("end0_S.Fz", 1.0)))
+    rows["end_1"] = ("Vertical reaction, Tsing Yi end pier (2 hold-down bearings)", "N",
+                     "x = 1177 m", (("end1_N.Fz", 1.0), ("end1_S.Fz", 1.0)))
+    for t, name, x in _TOWERS:
+        label = f"Vertical reaction, {name} tower foundation (deck bearings and stays)"
+        rows[f"base_T{t}"] = (label, "N", f"tower {t}, x = {x:g} m", ((f"base_T{t}.Fz", 1.0),))
+    return rows
+
+
+#: The force rows the case study tabulates beside Table 2 (the paper gives none of them):
+#: key → (quantity, unit, where, terms). A row is the sum Σ c·q of the scenario's force
+#: outputs q (examples/ting_kau/scenario.yaml, ``outputs.sections / reactions / members``;
+#: quantity names as docs/section-forces.md: ``<name>.<component>``, and
+#: ``<name>:<element>.<component>`` for a list of elements). Its history, static companion and
+#: dead-load value are the same sums; its impact factor is eq. (37) on the sum's vehicles'
+#: part. A row whose quantities the run lacks is left out. Signs: moments sagging positive
+#: (docs/conventions.md); reactions upward on the deck or the tower positive (a bearing
+#: spring's Fz = k (u_deck − u_seat) is negative in compression, hence c = −1). Moments:
+#: the carriageway's is the sum of its three girders' (all at z = 70 m), each girder's own
+#: row beside it (docs/case_study.md says why the central girder alone is not the moment).
+FORCE_ROWS = _force_rows()
+#: The rows of :data:`FORCE_ROWS` that table2.md shows (forces.csv and summary.json have all).
+FORCE_ROWS_SHOWN = ("moment_A", "moment_B", "bearings_T0", "bearings_T1", "bearings_T2",
+                    "end_0", "end_1", "base_T0", "base_T1", "base_T2")
+#: The ``outputs.members`` entry whose axial forces are the stays (quantities ``stays:<id>.N``).
+STAY_MEMBER = "stays"
+#: Stays listed per speed (largest mean range over the realisations first).
+STAYS_LISTED = 5
+#: Stays whose histories a run's response.nc keeps (largest range in that run first); every
+#: stay's range, static range and impact factor is in the run's summary.json.
+STAY_HISTORIES_KEPT = 20
 
 
 
@@ -150,7 +214,10 @@ def run_scenario(data: dict, base_dir: str | Path, *, file: str = "<scenario>",
     The run is ``vbgen.simulate`` (the same loader, validation, coupled Wilson-theta run and
     static companion as ``vbgen simulate``); its section-point outputs are then labelled as the
     case study's tables and figures read them (``A.uz``, ``A.section_rotation``, ...).
-    ``progress(step, n_steps)`` is called at most every 10 s and at the end.
+    ``progress(step, n_steps)`` is called at most every 10 s and at the end. The force
+    outputs of the scenario give the rows of :data:`FORCE_ROWS` and every stay's range
+    (``summary["forces"]``, :func:`_case_forces`); response.nc keeps the force histories but
+    those of the stays beyond the :data:`STAY_HISTORIES_KEPT` with the largest range.
     """
     base = study_outputs(data, file)
     res = _simulate_quietly(data, base_dir, solver, progress)
@@ -159,7 +226,9 @@ def run_scenario(data: dict, base_dir: str | Path, *, file: str = "<scenario>",
     v0 = data["vehicles"][0]
     speed = float(v0["speed"]) if "speed" in v0 else float(v0["speed_kmh"]) / 3.6
     seed = int(base.roughness.get("seed", 0))
-    ds = _case_dataset(h, base)
+    forces = _force_histories(res.dataset)
+    force_rows, stays = _case_forces(forces, _member_info(data, base_dir))
+    ds = _case_dataset(h, base, _kept_forces(forces, stays))
     ds.attrs.update({"scenario": file, "description": str(data.get("description", "")),
                      "speed_ms": speed, "seed": seed, "dt": s["dt"],
                      "theta": float(s["integrator"].get("theta", math.nan)),
@@ -178,6 +247,7 @@ def run_scenario(data: dict, base_dir: str | Path, *, file: str = "<scenario>",
                "seed": seed, "solver": s["solver"], "warnings": list(s.get("warnings", []))[:20],
                "lift_off_events": len(s.get("lift_off", [])),
                "min_contact_force_N": float(np.nanmin(cf)) if base.contact_forces and cf.size else None,
+               "forces": {"rows": force_rows, "stays": stays},
                "timings": timings}
     return CaseResults(summary, ds, timings)
 
@@ -239,8 +309,10 @@ def _case_histories(src, base: StudyBase) -> _Histories:
         np.asarray(src["contact_force"].values))
 
 
-def _case_dataset(h: _Histories, base: StudyBase):
-    """The run's dataset as the case study stores it (response.nc), with units."""
+def _case_dataset(h: _Histories, base: StudyBase, forces: _Forces | None = None):
+    """The run's dataset as the case study stores it (response.nc), with units; ``forces``
+    as ``vbgen simulate`` stores them (``force``, ``force_static``, ``force_dead`` over
+    ``force_output``, docs/section-forces.md)."""
     import xarray as xr
 
     ds = xr.Dataset(coords={"time": h.time, "output": h.names, "vehicle_dof": h.vehicle_dofs,
@@ -258,6 +330,30 @@ def _case_dataset(h: _Histories, base: StudyBase):
                       ("vehicle_acceleration", "m/s² or rad/s²"), ("contact_force", "N")):
         if var in ds:
             ds[var].attrs["units"] = unit
+    return _with_forces(ds, forces)
+
+
+def _with_forces(ds, forces: _Forces | None):
+    """``ds`` with the force histories as ``vbgen simulate`` stores them."""
+    if forces is None or not forces.names:
+        return ds
+    ds = ds.assign_coords(force_output=forces.names,
+                          force_output_unit=("force_output", forces.units),
+                          force_output_kind=("force_output", forces.kinds),
+                          force_output_location=("force_output", forces.labels))
+    ds["force"] = (("time", "force_output"), forces.dynamic,
+                   {"units": "N or N·m (see force_output_unit)",
+                    "long_name": "force output: dead load + vehicles"})
+    ds["force_static"] = (("time", "force_output"), forces.static,
+                          {"units": "N or N·m (see force_output_unit)",
+                           "long_name": "static companion: dead load + the vehicles' static "
+                           "contact forces"})
+    ds["force_dead"] = (("force_output",), forces.dead,
+                        {"units": "N or N·m (see force_output_unit)",
+                         "long_name": "dead-load value (self-weight and stay tensions)"})
+    ds.attrs["force_rows"] = ("summed as casestudy.FORCE_ROWS; the stays beyond the "
+                              f"{STAY_HISTORIES_KEPT} with the largest range are in "
+                              "summary.json only")
     return ds
 
 
@@ -296,6 +392,140 @@ def _case_outputs(h: _Histories, base: StudyBase) -> tuple[dict, dict]:
         outputs["vehicle.z.acceleration"] = _peak(h.vehicle_acceleration[:, j], h.time, "m/s²",
                                                   f"{vout_name} {vout_dof} acceleration")
     return outputs, impact
+
+
+@dataclass
+class _Forces:
+    """The force outputs of a run (``vbgen simulate``'s ``force``, ``force_static`` and
+    ``force_dead``): one column per quantity ``<name>.<component>``."""
+
+    time: Any
+    names: list
+    units: list
+    kinds: list
+    labels: list
+    dynamic: Any        # (time, quantity): dead load + vehicles
+    static: Any         # the static companion, the same form
+    dead: Any           # (quantity,)
+
+    def column(self, name: str) -> int:
+        return self.names.index(name)
+
+    def subset(self, cols) -> _Forces:
+        cols = list(cols)
+        return _Forces(self.time, [self.names[j] for j in cols], [self.units[j] for j in cols],
+                       [self.kinds[j] for j in cols], [self.labels[j] for j in cols],
+                       self.dynamic[:, cols], self.static[:, cols], self.dead[cols])
+
+
+def _force_histories(src) -> _Forces | None:
+    """The force outputs of ``vbgen simulate``'s dataset (None if the scenario has none; the
+    case study always has the static companion)."""
+    if "force" not in src or "force_static" not in src:
+        return None
+    return _Forces(np.asarray(src["time"].values), [str(x) for x in src["force_output"].values],
+                   [str(x) for x in src["force_output_unit"].values],
+                   [str(x) for x in src["force_output_kind"].values],
+                   [str(x) for x in src["force_output_location"].values],
+                   np.asarray(src["force"].values), np.asarray(src["force_static"].values),
+                   np.asarray(src["force_dead"].values, float))
+
+
+def _member_info(data: dict, base_dir) -> dict:
+    """Per stay (element id of the ``stays`` member output): its given tension T0 (N) and the
+    x (m) of its deck end (the lower node), from the bridge model the run used (shared, already
+    loaded); {} if the bridge cannot be read here."""
+    from ..errors import InputError
+
+    try:
+        model = load_model(str(Path(base_dir) / str(data["bridge"])))
+    except (InputError, OSError, KeyError, TypeError):   # only labels: the run has read it
+        return {}
+    members = (data.get("outputs") or {}).get("members") or []
+    ids = [str(e) for m in members if isinstance(m, dict) and m.get("name") == STAY_MEMBER
+           for e in (m.get("elements") or [])]
+    index = {str(k): i for i, k in enumerate(model.elements.ids)}
+    info = {}
+    for eid in ids:
+        e = index.get(eid)
+        if e is None:
+            continue
+        n1, n2 = (int(n) for n in model.elements.nodes[e])
+        low = n1 if model.nodes.xyz[n1, 2] < model.nodes.xyz[n2, 2] else n2
+        info[eid] = {"T0": float(model.elements.props["tension"][e]),
+                     "deck_x": float(model.nodes.xyz[low, 0])}
+    return info
+
+
+def _force_entry(q, qs, dead: float, t) -> dict:
+    """A force quantity over the run: the dead-load value; the dynamic history's max, min and
+    range (max − min, the range of the vehicles' part); the vehicles' part's extremes and
+    R_d = max |q − dead| with its time; the same of the static companion (R_s); and the impact
+    factor of eq. (37) on the vehicles' part, I = (R_d − R_s)/R_s
+    (:func:`vbgen.study.force_results.live_impact_factor`)."""
+    from .force_results import live_impact_factor
+
+    q, qs = np.asarray(q, float), np.asarray(qs, float)
+    ok, oks = np.isfinite(q), np.isfinite(qs)
+    if not ok.any() or not oks.any():
+        return {"dead": float(dead), "R_d": math.nan, "R_s": math.nan, "I": math.nan}
+    live, slive = q[ok] - dead, qs[oks] - dead
+    k = int(np.argmax(np.abs(live)))
+    return {"dead": float(dead), "max": float(q[ok].max()), "min": float(q[ok].min()),
+            "range": float(q[ok].max() - q[ok].min()),
+            "live_max": float(live.max()), "live_min": float(live.min()),
+            "R_d": float(abs(live[k])), "t_at_R_d": float(np.asarray(t)[ok][k]),
+            "static_max": float(qs[oks].max()), "static_min": float(qs[oks].min()),
+            "static_range": float(qs[oks].max() - qs[oks].min()),
+            "static_live_max": float(slive.max()), "static_live_min": float(slive.min()),
+            "R_s": float(np.max(np.abs(slive))), "I": live_impact_factor(q, qs, dead)}
+
+
+def force_row_history(forces: _Forces, terms) -> tuple | None:
+    """(dynamic, static, dead) of the sum Σ c·q of a :data:`FORCE_ROWS` row; None if a
+    quantity is missing."""
+    try:
+        cols = [(forces.column(name), c) for name, c in terms]
+    except ValueError:
+        return None
+    q = sum(c * forces.dynamic[:, j] for j, c in cols)
+    qs = sum(c * forces.static[:, j] for j, c in cols)
+    return q, qs, float(sum(c * forces.dead[j] for j, c in cols))
+
+
+def _case_forces(forces: _Forces | None, info: dict) -> tuple[dict, dict]:
+    """(per row of :data:`FORCE_ROWS` the run has: :func:`_force_entry` with its quantity,
+    unit and place; per stay of the ``stays`` member output: the same, with T0 and the deck
+    anchor's x)."""
+    if forces is None:
+        return {}, {}
+    rows = {}
+    for key, (label, unit, where, terms) in FORCE_ROWS.items():
+        hist = force_row_history(forces, terms)
+        if hist is not None:
+            rows[key] = {"quantity": label, "unit": unit, "where": where,
+                         **_force_entry(*hist, forces.time)}
+    stays = {}
+    prefix = f"{STAY_MEMBER}:"
+    for j, name in enumerate(forces.names):
+        if name.startswith(prefix) and name.endswith(".N"):
+            eid = name[len(prefix):-2]
+            stays[eid] = {**info.get(eid, {}),
+                          **_force_entry(forces.dynamic[:, j], forces.static[:, j],
+                                         forces.dead[j], forces.time)}
+    return rows, stays
+
+
+def _kept_forces(forces: _Forces | None, stays: dict) -> _Forces | None:
+    """The force histories response.nc keeps: every quantity but the stays beyond the
+    :data:`STAY_HISTORIES_KEPT` with the largest range."""
+    if forces is None:
+        return None
+    ranked = sorted(stays, key=lambda e: -np.nan_to_num(stays[e].get("range", math.nan),
+                                                         nan=-1.0))
+    kept = {f"{STAY_MEMBER}:{e}.N" for e in ranked[:STAY_HISTORIES_KEPT]}
+    stay_names = {f"{STAY_MEMBER}:{e}.N" for e in stays}
+    return forces.subset(j for j, n in enumerate(forces.names) if n not in stay_names or n in kept)
 
 
 def case_run(scenario: dict, base_dir: str) -> CaseResults:
@@ -474,6 +704,87 @@ def impact_factors(records: list[dict], point: str = "B") -> list[dict]:
     return rows
 
 
+def _complete_by_speed(records: list[dict]) -> dict[int, list[dict]]:
+    """The complete runs' summaries by speed (km/h), speeds ascending."""
+    by_speed: dict[int, list[dict]] = {}
+    for rec in records:
+        if rec["status"] == "complete" and _speed_kmh(rec) is not None:
+            by_speed.setdefault(_speed_kmh(rec), []).append(rec["summary"])
+    return dict(sorted(by_speed.items()))
+
+
+def force_table(records: list[dict]) -> list[dict]:
+    """The force rows beside Table 2: per :data:`FORCE_ROWS` row and speed, over the
+    realisations, R_s (the static companion's largest vehicles' part), R_d (the dynamic one)
+    and I of eq. (37) as mean / std / min / max, the mean extremes of the vehicles' part and
+    the dead-load value. The paper gives none of them (``paper`` is None)."""
+    rows = []
+    for key in FORCE_ROWS:
+        for speed, sums in _complete_by_speed(records).items():
+            runs = [s["forces"]["rows"][key] for s in sums
+                    if key in (s.get("forces") or {}).get("rows", {})]
+            if not runs:
+                continue
+            rd, rs, ii = (_stats([r.get(k) for r in runs]) for k in ("R_d", "R_s", "I"))
+            mean = {k: _stats([r.get(k) for r in runs])["mean"]
+                    for k in ("dead", "live_max", "live_min", "static_live_max", "static_live_min")}
+            rows.append({"key": key, "quantity": runs[0]["quantity"], "where": runs[0]["where"],
+                         "unit": runs[0]["unit"], "speed_kmh": speed, "n": ii["n"],
+                         "dead": mean["dead"], "R_s": rs["mean"], "R_d_mean": rd["mean"],
+                         "R_d_std": rd["std"], "R_d_min": rd["min"], "R_d_max": rd["max"],
+                         "live_max_mean": mean["live_max"], "live_min_mean": mean["live_min"],
+                         "static_live_max": mean["static_live_max"],
+                         "static_live_min": mean["static_live_min"],
+                         "I_mean": ii["mean"], "I_std": ii["std"], "I_min": ii["min"],
+                         "I_max": ii["max"], "paper": None})
+    return rows
+
+
+#: The spans on either side of each tower, for the stay ids of examples/ting_kau/bridge.yaml
+#: (S<tower><W|E side of it><N|S carriageway><I|O cable plane><k, 00 nearest the tower>).
+_SPANS = {("0", "W"): "Ting Kau side span", ("0", "E"): "448 m span", ("1", "W"): "448 m span",
+          ("1", "E"): "475 m span", ("2", "W"): "475 m span", ("2", "E"): "Tsing Yi side span"}
+
+
+def _stay_words(eid: str) -> str:
+    """Where a stay is, in words ('' for an id of another form)."""
+    import re
+
+    m = re.fullmatch(r"S([012])([WE])([NS])([IO])(\d\d)", eid)
+    if m is None:
+        return ""
+    t, side, cw, plane, k = m.groups()
+    return (f"{_TOWERS[int(t)][1]} tower, {_SPANS[(t, side)]}, {'north' if cw == 'N' else 'south'} "
+            f"{'inner' if plane == 'I' else 'outer'} plane, no. {int(k) + 1} from the tower")
+
+
+def stay_table(records: list[dict], listed: int = STAYS_LISTED) -> list[dict]:
+    """Per speed, the ``listed`` stays with the largest mean range (max − min of the axial
+    force over the run) over the realisations: the range's mean / std / min / max, the static
+    companion's range, their ratio, and I of eq. (37), with T0, the dead-load tension and the
+    deck anchor's x."""
+    rows = []
+    for speed, sums in _complete_by_speed(records).items():
+        per = [s.get("forces", {}).get("stays", {}) for s in sums]
+        ids = sorted(set().union(*per)) if per else []
+        mean_range = {e: _stats([p.get(e, {}).get("range") for p in per])["mean"] for e in ids}
+        ranked = sorted((e for e in ids if math.isfinite(mean_range[e])),
+                        key=lambda e: -mean_range[e])
+        for rank, eid in enumerate(ranked[:listed], 1):
+            runs = [p[eid] for p in per if eid in p]
+            rg, srg, ii = (_stats([r.get(k) for r in runs]) for k in ("range", "static_range", "I"))
+            dead = _stats([r.get("dead") for r in runs])["mean"]
+            rows.append({"speed_kmh": speed, "rank": rank, "stay": eid, "where": _stay_words(eid),
+                         "deck_x": runs[0].get("deck_x"), "T0": runs[0].get("T0"), "dead": dead,
+                         "n": rg["n"], "range_mean": rg["mean"], "range_std": rg["std"],
+                         "range_min": rg["min"], "range_max": rg["max"],
+                         "static_range": srg["mean"],
+                         "range_ratio": rg["mean"] / srg["mean"] if srg["mean"] else None,
+                         "I_mean": ii["mean"], "I_std": ii["std"], "I_min": ii["min"],
+                         "I_max": ii["max"], "paper": None})
+    return rows
+
+
 def _fmt(x, digits=4):
     if x is None or (isinstance(x, float) and not math.isfinite(x)):
         return "—"
@@ -513,6 +824,79 @@ def table2_markdown(rows: list[dict], impact: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: How table2.md shows a force unit (forces.csv and summary.json keep N and N·m).
+_SHOWN_UNIT = {"N·m": ("MN·m", 1e-6), "N": ("kN", 1e-3)}
+
+
+def forces_markdown(rows: list[dict], stays: list[dict]) -> str:
+    """The force rows (:data:`FORCE_ROWS_SHOWN`) and the stay ranges as Markdown, with the
+    statement that the paper gives none of them."""
+    if not rows and not stays:
+        return ""
+    intro = ("Guo & Xu (2001) give no section forces, reactions or stay forces: there is no "
+             "paper value to compare these with (the paper column is empty). vbgen: mean ± std "
+             "(min – max) over the realisations, n runs. Only the vehicles' part (the dead load "
+             "is not amplified): R_s is the static companion's largest absolute vehicles' part "
+             "over the passage, R_d the dynamic run's, I = (R_d − R_s)/R_s (eq. 37). Moments "
+             "sagging positive; reactions upward on the deck (bearings, end piers) or on the "
+             "tower (foundations) positive. Every girder's moment, the dead-load values and the "
+             "signed extremes: forces.csv; the stays: stay_ranges.csv.")
+    header = ("| quantity | where | speed (km/h) | R_s | R_d mean ± std (min – max), n | vehicles' "
+              "part min … max (mean) | I mean ± std (min – max) | paper |")
+    lines = ["## Section forces, reactions and stay ranges (not in the paper)", "", intro, "",
+             header, "|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        if r["key"] not in FORCE_ROWS_SHOWN:
+            continue
+        unit, f = _SHOWN_UNIT.get(r["unit"], (r["unit"], 1.0))
+        lines.append(
+            f"| {r['quantity']} ({unit}) | {r['where']} | {r['speed_kmh']} | {_fmt(r['R_s'] * f)} | "
+            f"{_fmt(r['R_d_mean'] * f)} ± {_fmt(r['R_d_std'] * f, 2)} ({_fmt(r['R_d_min'] * f)} – "
+            f"{_fmt(r['R_d_max'] * f)}), {r['n']} | {_fmt(r['live_min_mean'] * f)} … "
+            f"{_fmt(r['live_max_mean'] * f)} | {_fmt(r['I_mean'], 3)} ± {_fmt(r['I_std'], 2)} "
+            f"({_fmt(r['I_min'], 3)} – {_fmt(r['I_max'], 3)}) | — |")
+    if stays:
+        intro = (f"Stays with the largest range of the axial force (max − min over the run, kN), "
+                 f"the {STAYS_LISTED} largest per speed by their mean over the realisations; the "
+                 "static companion's range, the ratio of the two, and I of eq. (37) on the stay's "
+                 "vehicles' part. T0: the stay's given tension (bridge.yaml).")
+        header = ("| speed (km/h) | rank | stay | where | deck x (m) | T0 (kN) | range mean ± std "
+                  "(min – max), n | static range | ratio | I mean ± std (min – max) | paper |")
+        lines += ["", intro, "", header, "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in stays:
+            t0 = r["T0"] * 1e-3 if r["T0"] is not None else None
+            lines.append(
+                f"| {r['speed_kmh']} | {r['rank']} | {r['stay']} | {r['where']} | {_fmt(r['deck_x'], 5)} | "
+                f"{_fmt(t0)} | {_fmt(r['range_mean'] * 1e-3)} ± {_fmt(r['range_std'] * 1e-3, 2)} "
+                f"({_fmt(r['range_min'] * 1e-3)} – {_fmt(r['range_max'] * 1e-3)}), {r['n']} | "
+                f"{_fmt(r['static_range'] * 1e-3)} | {_fmt(r['range_ratio'], 4)} | "
+                f"{_fmt(r['I_mean'], 3)} ± {_fmt(r['I_std'], 2)} ({_fmt(r['I_min'], 3)} – "
+                f"{_fmt(r['I_max'], 3)}) | — |")
+    return "\n".join(lines) + "\n"
+
+
+def write_force_tables(outdir: Path, records: list[dict]) -> tuple[dict, str]:
+    """forces.csv and stay_ranges.csv (:func:`force_table`, :func:`stay_table`); returns the
+    study report's ``forces`` entry and the Markdown that table2.md appends ({} and '' when the
+    runs have no force outputs: nothing is written)."""
+    frows, srows = force_table(records), stay_table(records)
+    if not frows and not srows:
+        return {}, ""
+    _write_csv(outdir / "forces.csv", frows)
+    _write_csv(outdir / "stay_ranges.csv", srows)
+    report = {"note": "not in the paper: Guo & Xu (2001) give no section forces, reactions or "
+                      "stay forces", "rows": frows, "stays": srows,
+              "definitions": {k: {"quantity": v[0], "unit": v[1], "where": v[2],
+                                  "terms": [list(t) for t in v[3]]}
+                              for k, v in FORCE_ROWS.items()}}
+    return report, "\n" + forces_markdown(frows, srows)
+
+
+def _force_impacts(summary: dict) -> dict:
+    """A run's impact factor per force row ({} without force outputs)."""
+    return {k: v.get("I") for k, v in (summary.get("forces") or {}).get("rows", {}).items()}
+
+
 def write_outputs(outdir: Path, spec, runs, records, datasets, base: StudyBase) -> dict:
     """Tables, figures and the study report (returned; ``run_study`` writes summary.json)."""
     from ..atomic import write_atomic
@@ -533,13 +917,16 @@ def write_outputs(outdir: Path, spec, runs, records, datasets, base: StudyBase) 
                "no longer holds there): " + "; ".join(
                    f"{', '.join(f'{k} {v}' for k, v in inp.items())}: {n} events"
                    for inp, n in lifts) + "\n")
+    forces, forces_md = write_force_tables(outdir, records)
+    md += forces_md
     write_atomic(outdir / "table2.md", "# Table 2: maximum responses (vbgen vs Guo & Xu 2001)\n\n" + md)
     figs, profile_stats = write_figures(outdir, runs, records, datasets, base)
-    return {"study": spec.file, "table2": rows, "impact_factors": imp, "figures": figs,
-            "road_profiles": profile_stats,
+    return {"study": spec.file, "table2": rows, "impact_factors": imp, "forces": forces,
+            "figures": figs, "road_profiles": profile_stats,
             "runs": [{"run_id": r.run_id, "inputs": r.inputs, "status": rec["status"],
                       "elapsed_s": rec.get("elapsed_s"),
                       "impact_factors": rec["summary"].get("impact_factors"),
+                      "force_impact_factors": _force_impacts(rec["summary"]),
                       "lift_off_events": rec["summary"].get("lift_off_events"),
                       "min_contact_force_N": rec["summary"].get("min_contact_force_N"),
                       "warnings": rec["summary"].get("warnings", [])[:3]}
