@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "7f80eff8e17c4b1569772424eadb00681dd0e6f59d719baa57121583e395d120"
+DEPENDENCIES_SHA256 = "519a7305fdeb308fedbc937a1948cbf598c879041db7ca2815a542546cf52a2d"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

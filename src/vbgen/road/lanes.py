@@ -219,6 +219,41 @@ class Lane:
         return (N * u).sum(1), (dN * u).sum(1), (d2N * u).sum(1)
 
 
+@njit(cache=True)
+def _bracket(yc, gy):  # pragma: no cover - compiled
+    """The girder lines (ga, gb) that bracket the lateral position yc and the weight of ga
+    (linear in y); one line (ga = gb, weight 1) beyond the outermost ones or on a single line."""
+    ng = gy.shape[0]
+    if ng == 1 or yc <= gy[0]:
+        return 0, 0, 1.0
+    if yc >= gy[ng - 1]:
+        return ng - 1, ng - 1, 1.0
+    gb = 1
+    while gy[gb] < yc:
+        gb += 1
+    ga = gb - 1
+    return ga, gb, (gy[gb] - yc) / (gy[gb] - gy[ga])
+
+
+@njit(cache=True)
+def _segment(xg, lo, hi, st, ln):  # pragma: no cover - compiled
+    """(segment, ξ) of distance xg along a girder line whose segments are lo..hi−1: the last
+    station ≤ xg (binary search), ξ clamped to the girder's ends."""
+    a, b = lo, hi
+    while b - a > 1:
+        mid = (a + b) // 2
+        if st[mid] <= xg:
+            a = mid
+        else:
+            b = mid
+    xi = (xg - st[a]) / ln[a]
+    if xi < 0.0:
+        xi = 0.0
+    elif xi > 1.0:
+        xi = 1.0
+    return a, xi
+
+
 # Long (~90 lines) on purpose: the per-step contact kernel (also called from coupled/fused.py
 # every time step). Its stages (the bracketing girder lines, the element search, the N, N', N''
 # sums into de-duplicated DOF slots) share per-contact state (weights, slot count), so one
@@ -238,7 +273,6 @@ def _shape_kernel(s, e, approach, blen, lo_e, hi_e, w, gy, first, st, ln, shift,
     dN = np.zeros((n, w))
     d2N = np.zeros((n, w))
     bad = -1
-    ng = gy.shape[0]
     k = cols.shape[1]
     for i in range(n):
         x_i = s[i] - approach
@@ -254,16 +288,7 @@ def _shape_kernel(s, e, approach, blen, lo_e, hi_e, w, gy, first, st, ln, shift,
                 bad = i
             continue
         # the girder lines that bracket yc and their weights (linear in y)
-        if ng == 1 or yc <= gy[0]:
-            ga, gb, lam_a = 0, 0, 1.0
-        elif yc >= gy[ng - 1]:
-            ga, gb, lam_a = ng - 1, ng - 1, 1.0
-        else:
-            gb = 1
-            while gy[gb] < yc:
-                gb += 1
-            ga = gb - 1
-            lam_a = (gy[gb] - yc) / (gy[gb] - gy[ga])
+        ga, gb, lam_a = _bracket(yc, gy)
         count = 0
         for pick in range(2):
             if pick == 0:
@@ -274,24 +299,8 @@ def _shape_kernel(s, e, approach, blen, lo_e, hi_e, w, gy, first, st, ln, shift,
                 g, lam = gb, 1.0 - lam_a
             if lam == 0.0:
                 continue
-            xg = x_i - shift[g]
-            lo = first[g]
-            hi = first[g + 1]
-            # element: last station ≤ xg (binary search), clamped to the girder's ends
-            a, b = lo, hi
-            while b - a > 1:
-                mid = (a + b) // 2
-                if st[mid] <= xg:
-                    a = mid
-                else:
-                    b = mid
-            j = a
+            j, xi = _segment(x_i - shift[g], first[g], first[g + 1], st, ln)
             L = ln[j]
-            xi = (xg - st[j]) / L
-            if xi < 0.0:
-                xi = 0.0
-            elif xi > 1.0:
-                xi = 1.0
             yy = yc - gy[g]
             xi2 = xi * xi
             for q in range(k):
@@ -327,7 +336,6 @@ def _placement_kernel(s, e, approach, blen, lo_e, hi_e, gy, first, st, ln, shift
     xis = np.zeros((n, 2))
     lams = np.zeros((n, 2))
     arms = np.zeros((n, 2))
-    ng = gy.shape[0]
     for i in range(n):
         x_i = s[i] - approach
         if not (x_i >= 0.0 and x_i <= blen):
@@ -335,16 +343,7 @@ def _placement_kernel(s, e, approach, blen, lo_e, hi_e, gy, first, st, ln, shift
         yc = e[i]
         if not (yc >= lo_e and yc <= hi_e):
             continue
-        if ng == 1 or yc <= gy[0]:
-            ga, gb, lam_a = 0, 0, 1.0
-        elif yc >= gy[ng - 1]:
-            ga, gb, lam_a = ng - 1, ng - 1, 1.0
-        else:
-            gb = 1
-            while gy[gb] < yc:
-                gb += 1
-            ga = gb - 1
-            lam_a = (gy[gb] - yc) / (gy[gb] - gy[ga])
+        ga, gb, lam_a = _bracket(yc, gy)
         for pick in range(2):
             if pick == 0:
                 g, lam = ga, lam_a
@@ -354,19 +353,7 @@ def _placement_kernel(s, e, approach, blen, lo_e, hi_e, gy, first, st, ln, shift
                 g, lam = gb, 1.0 - lam_a
             if lam == 0.0:
                 continue
-            xg = x_i - shift[g]
-            a, b = first[g], first[g + 1]
-            while b - a > 1:
-                mid = (a + b) // 2
-                if st[mid] <= xg:
-                    a = mid
-                else:
-                    b = mid
-            xi = (xg - st[a]) / ln[a]
-            if xi < 0.0:
-                xi = 0.0
-            elif xi > 1.0:
-                xi = 1.0
+            a, xi = _segment(x_i - shift[g], first[g], first[g + 1], st, ln)
             seg[i, pick] = a
             xis[i, pick] = xi
             lams[i, pick] = lam
