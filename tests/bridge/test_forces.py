@@ -250,3 +250,19 @@ def test_a_two_span_timoshenko_beam_is_exact_for_loads_inside_elements(tmp_path)
     want = np.array([_ss_flexibility(L, L1, ai, E * I, G * As) for ai in a]) / \
         _ss_flexibility(L, L1, L1, E * I, G * As)
     np.testing.assert_allclose(got, want, rtol=0, atol=1e-9 * np.abs(want).max())
+
+
+def test_deflections_have_no_damping_part_and_forces_have_rayleighs(tmp_path):
+    """The velocity block of R: β·R_u + α·R_a for a force (its damping force), none for a
+    displacement."""
+    model = _ss_beam(tmp_path, list(np.linspace(0.0, 30.0, 7)), 2)
+    model.rayleigh(0.3, 2e-3)
+    fs = ForceSet(model)
+    e, xi = _locate(model, 12.0)
+    fs.add_deflection("d", e, xi, ["uz"], "d")
+    fs.add_section("m", e, xi, ["My"], "m")
+    fs.finish()
+    nb = model.ndof
+    R = fs.R.toarray()
+    assert np.all(R[0, nb:2 * nb] == 0.0) and np.any(R[0, :nb] != 0.0)
+    np.testing.assert_allclose(R[1, nb:2 * nb], 2e-3 * R[1, :nb] + 0.3 * R[1, 2 * nb:], rtol=1e-12, atol=0)

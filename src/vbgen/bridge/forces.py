@@ -397,7 +397,10 @@ class ForceSet:
         T = model.T.tocsc()
         Ru, Ra = (Bu @ T).tocsr(), (Ba @ T).tocsr()
         self.Ru = Ru
-        self.R = sp.hstack([Ru, beta * Ru + alpha * Ra, Ra]).tocsr()
+        # damping forces belong to forces only: a displacement (deflection) has no velocity part
+        is_force = sp.diags([0.0 if q.kind == "deflection" else 1.0 for q in self.quantities])
+        Rv = is_force @ (beta * Ru + alpha * Ra)
+        self.R = sp.hstack([Ru, Rv, Ra]).tocsr()
         self.R.eliminate_zeros()
         self.dead = self._dead(Bu, Ba)
         self.finished = True
@@ -465,7 +468,7 @@ class ForceSet:
         if not self.finished:
             self.finish()
         s = np.asarray(s, float).reshape(-1)
-        W = np.asarray(self.model.static(np.asarray(self.Ru.T.toarray(), float)))
+        W = np.asarray(_static_one_thread(self.model, np.asarray(self.Ru.T.toarray(), float)))
         W = W.reshape(self.model.ndof, -1)
         e = np.full(len(s), float(offset))
         dofs, N, _, _ = lane.shape(s, e)
@@ -478,6 +481,18 @@ class ForceSet:
             for i in range(len(s)):
                 table.add(seg[i:i + 1], xi[i:i + 1], lam[i:i + 1], arm[i:i + 1], one, out[i])
         return out
+
+
+def _static_one_thread(model, rhs: np.ndarray) -> np.ndarray:
+    """model.static(rhs) with one BLAS thread: a solve with hundreds of right-hand sides was
+    measured 1-20× slower with two BLAS threads on a busy two-core machine (docs/performance.md,
+    "Force outputs"); threadpoolctl is optional, without it the solve is the same."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:
+        return model.static(rhs)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return model.static(rhs)
 
 
 @dataclass

@@ -21,7 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 from numba import njit
 
-from .force_record import _static_add
+from .force_record import _one_blas_thread, _static_add
 from .results import UNITS, Results, impact_factor
 
 __all__ = ["simulate", "LiftOffWarning", "CoarseStepWarning"]
@@ -53,16 +53,6 @@ class _Progress:
         if step == total:
             sys.stderr.write("\n")
         sys.stderr.flush()
-
-
-def _one_blas_thread():
-    """threadpoolctl's limit to one BLAS thread, or a no-op when it is not installed."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # optional: only speed depends on it
-        import contextlib
-        return contextlib.nullcontext()
-    return threadpool_limits(limits=1, user_api="blas")
 
 
 def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = None) -> Results:
