@@ -28,7 +28,9 @@ FORCE_KEYS = ("sections", "reactions", "members", "links", "envelopes")
 
 _SECTION_KEYS = {"name", "element", "at", "x", "line", "lane", "s", "components"}
 _REACTION_KEYS = {"name", "node", "components"}
-_MEMBER_KEYS = {"name", "element", "elements", "components"}
+_MEMBER_KEYS = {"name", "element", "elements", "type", "components"}
+#: The member kinds ``members: [{type: ...}]`` selects all of.
+_MEMBER_TYPES = ("cable", "truss", "spring")
 _LINK_KEYS = {"name", "slave", "components"}
 _ENVELOPE_KEYS = {"name", "line", "lane", "components", "per_element"}
 
@@ -385,11 +387,29 @@ def _reaction(item, name, model, fs: ForceSet, problems) -> None:
 
 
 def _member(item, name, model, fs: ForceSet, problems) -> None:
-    if item.has("element") == item.has("elements"):
-        problems.append(item.problem("a member output needs 'element' (one id) or 'elements' "
-                                     "(a list of ids)", "write {name: stay1, element: C12}"))
+    given = [k for k in ("element", "elements", "type") if item.has(k)]
+    if len(given) != 1:
+        problems.append(item.problem("a member output needs exactly one of 'element' (one id), "
+                                     "'elements' (a list of ids) or 'type' (every cable, truss "
+                                     "or spring)", "write {name: stay1, element: C12} or "
+                                     "{name: stays, type: cable}"))
         return
-    if item.has("element"):
+    if item.has("type"):
+        kind = item.value["type"]
+        if not isinstance(kind, str) or kind not in _MEMBER_TYPES:
+            problems.append(item.problem(f"'type' must be one of {', '.join(_MEMBER_TYPES)}, got "
+                                         f"{kind!r}{_nearest(kind, _MEMBER_TYPES)}",
+                                         "write type: cable", key="type"))
+            return
+        rows = [int(e) for e in np.nonzero(model.elements.kind == kind)[0]]
+        if not rows:
+            problems.append(item.problem(f"the bridge has no {kind} element",
+                                         f"use one of the kinds it has: "
+                                         f"{', '.join(sorted(set(model.elements.kind.tolist())))}",
+                                         key="type"))
+            return
+        names = [f"{name}:{model.elements.ids[e]}" for e in rows]
+    elif item.has("element"):
         rows = [_element_index(model, item, "element", problems)]
         names = [name]
     else:
