@@ -42,6 +42,7 @@ import json
 import os
 import re
 import secrets
+import stat
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Callable, Iterable, Iterator
@@ -225,6 +226,11 @@ def load_yaml(path: str | Path) -> Node:
     path = Path(path)
     name = str(path)
     try:
+        # a device, a pipe or a socket would be read until the memory is gone (/dev/zero) or
+        # forever (a pipe without a writer): only a regular file is a YAML file
+        if path.exists() and not path.is_dir() and not stat.S_ISREG(path.stat().st_mode):
+            raise InputError(Problem(name, None, "", "is not a regular file (a device, a pipe or "
+                                     "a socket)", "give a YAML file"))
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise InputError(Problem(name, None, "", "file not found", "check the path")) from None

@@ -2067,8 +2067,300 @@ def _round2():
 
 
 
+# ==========================================================================================
+# round 3: the force outputs (outputs.sections, reactions, members, links, envelopes) and
+# vbgen influence (ids r3-...)
+# ==========================================================================================
+#
+# Bases: forces_bridge.yaml (2D deck girder.1 … girder.4, a tower beam, a cable 'stay' from the
+# rigid-link slave A1 of node 2, a two-node spring 'bearing', supports at 0, T0, B and a ground
+# spring at 3), forces_scenario.yaml (every form of force output on it), influence_outputs.yaml
+# (an outputs: mapping for vbgen influence --outputs).
+#
+# Tried and judged valid (not cases): a section on a girder line of one element (line:
+# girder.2), components: My as a text (one component), a reaction at a node held only by a
+# ground spring, a node displacement at a rigid-link slave (vbgen influence node:A1), the same
+# --output twice (named member_stay and member_stay-2), an --outputs file that is a whole
+# scenario (its outputs: are read), x at the very end of a girder line, per_element: 2.0, an
+# envelope on the tower (a chain of one beam that is no deck). Found but no bad input: a lone
+# envelope named deck_t or deck_static runs and gets no <name>_envelope.png (the plot finds the
+# envelopes by the suffixes of their variables, study/force_results.py, plot_envelopes).
+
+FB = "forces_bridge.yaml"
+FSC = "forces_scenario.yaml"
+IOUT = "influence_outputs.yaml"
+FSIM = ("simulate", FSC, "-o", "out", "--no-progress")
+INFL = ("influence", FB, "--lane", "lane1", "-o", "out")
+MTX_LANE = transform("mtx/bridge.yaml", lambda t: t + "lanes:\n  - {name: lane1, chain: [0, 4], direction: 1, "
+                     "approach: 5.0, exit: 10.0}\n", "a lane")
+
+
+def fsc(**changes) -> Edit:
+    return yset(FSC, changes)
+
+
+def _r3_sections():
+    F = (FSC,)
+    for id, cls, changes, names in [
+        ("element-near-miss", "topology", {"outputs.sections[1].element": "girdr.2"}, ("nearest: 'girder.2'",)),
+        ("element-null", "types", {"outputs.sections[1].element": None}, F),
+        ("element-is-cable", "topology", {"outputs.sections[1].element": "stay"}, F),
+        ("element-is-spring", "topology", {"outputs.sections[1].element": "bearing"}, F),
+        ("at-1.5", "outputs", {"outputs.sections[1].at": 1.5}, F),
+        ("at-nan", "types", {"outputs.sections[1].at": NAN}, F),
+        ("at-bool", "types", {"outputs.sections[1].at": True}, F),
+        ("at-and-x", "outputs", {"outputs.sections[1].x": 1.0}, F),
+        ("element-x-beyond-element", "outputs", {"outputs.sections[2].x": 6.5}, F),
+        ("element-x-inf", "types", {"outputs.sections[2].x": INF}, F),
+        ("element-and-line", "outputs", {"outputs.sections[1].line": "girder"}, F),
+        ("no-element-line-or-lane", "outputs", {"outputs.sections[1]": {"name": "Q2", "at": 0.3}}, F),
+        ("line-near-miss", "topology", {"outputs.sections[0].line": "girdr"}, ("nearest: 'girder'",)),
+        ("line-is-cable", "topology", {"outputs.sections[0].line": "stay"}, F),
+        ("line-x-beyond-line", "outputs", {"outputs.sections[0].x": 24.5}, F),
+        ("line-x-missing", "outputs", {"outputs.sections[0].x": DELETE}, F),
+        ("line-with-at", "outputs", {"outputs.sections[0].at": 0.5}, F),
+        ("line-list", "types", {"outputs.sections[0].line": ["girder"]}, F),
+        ("lane-near-miss", "topology", {"outputs.sections[3].lane": "lane2"}, ("nearest: 'lane1'",)),
+        ("lane-s-on-approach", "outputs", {"outputs.sections[3].s": 2.0}, F),
+        # a station key of another form beside the right one: silently ignored, the wrong station
+        ("element-with-s", "outputs", {"outputs.sections[1].s": 3.0}, F),
+        ("line-with-s", "outputs", {"outputs.sections[0].s": 17.0}, F),
+        ("lane-with-x", "outputs", {"outputs.sections[3].x": 3.0}, F),
+        ("component-Vy-2d", "topology", {"outputs.sections[1].components": ["Vy"]}, ("nearest: 'Vz'",)),
+        ("component-T-2d", "topology", {"outputs.sections[1].components": ["My", "T"]}, F),
+        ("components-empty", "types", {"outputs.sections[1].components": []}, F),
+        ("components-duplicate", "outputs", {"outputs.sections[1].components": ["My", "My"]}, F),
+        ("components-lower-case", "types", {"outputs.sections[1].components": ["my"]}, ("nearest: 'My'",)),
+        ("name-with-dot", "outputs", {"outputs.sections[0].name": "M.mid"}, F),
+        ("name-of-bridge-output", "outputs", {"outputs.sections[0].name": "mid"}, F),
+        ("two-same-names", "outputs", {"outputs.sections[1].name": "M_mid"}, F),
+        ("unknown-key", "types", {"outputs.sections[4]": {"name": "X", "element": "girder.2", "station": 0.5}}, F),
+    ]:
+        case(f"r3-sections-{id}", "scenario", cls, FSIM, fsc(**changes), names=names)
+
+
+def _r3_reactions_members_links():
+    F = (FSC,)
+    for id, cls, changes, names in [
+        ("reactions-node-near-miss", "topology", {"outputs.reactions[1].node": "t0"}, ("nearest: 'T0'",)),
+        ("reactions-node-without-support", "topology", {"outputs.reactions[0].node": 2}, F),
+        ("reactions-node-is-slave", "topology", {"outputs.reactions[0].node": "A1"}, F),
+        ("reactions-node-on-spring-element", "topology", {"outputs.reactions[0].node": 4}, F),
+        ("reactions-node-bool", "types", {"outputs.reactions[2].node": True}, F),
+        ("reactions-component-Fy-2d", "topology", {"outputs.reactions[0].components": ["Fy"]}, F),
+        ("reactions-component-not-supported", "topology", {"outputs.reactions[2].components": ["Fx"]}, F),
+        ("reactions-moment-at-pin", "topology", {"outputs.reactions[0].components": ["My"]}, F),
+        ("members-element-is-beam", "topology", {"outputs.members[0].element": "girder.1"}, F),
+        ("members-cable-component-My", "topology", {"outputs.members[0].components": ["My"]}, F),
+        ("members-spring-component-Fx", "topology", {"outputs.members[1].components": ["Fx"]}, F),
+        ("members-element-and-elements", "outputs", {"outputs.members[0].elements": ["stay"]}, F),
+        ("members-elements-empty", "types", {"outputs.members[0]": {"name": "stays", "elements": []}}, F),
+        ("members-elements-duplicate", "outputs", {"outputs.members[0]": {"name": "stays", "elements": ["stay", "stay"]}}, F),
+        ("members-elements-with-beam", "topology", {"outputs.members[0]": {"name": "stays", "elements": ["stay", "girder.1"]}}, F),
+        ("members-elements-non-text", "types", {"outputs.members[0]": {"name": "stays", "elements": [1.5, True]}}, F),
+        ("members-type-near-miss", "topology", {"outputs.members[0]": {"name": "all", "type": "cabel"}},
+         ("nearest: 'cable'",)),
+        ("members-type-none-in-bridge", "topology", {"outputs.members[0]": {"name": "all", "type": "truss"}}, F),
+        ("members-type-and-element", "outputs", {"outputs.members[0].type": "cable"}, F),
+        ("links-slave-is-master", "topology", {"outputs.links[0].slave": 2}, F),
+        ("links-slave-near-miss", "topology", {"outputs.links[0].slave": "A2"}, ("nearest: 'A1'",)),
+        ("links-component-Fy-2d", "topology", {"outputs.links[0].components": ["Fx", "Fy"]}, F),
+        ("links-master-key", "types", {"outputs.links[0]": {"name": "anchor", "master": 2, "slave": "A1"}}, F),
+    ]:
+        case(f"r3-{id}", "scenario", cls, FSIM, fsc(**changes), names=names)
+    # 10⁶ ids in one member entry: the same cable a million times (and 10⁵, which the YAML reader
+    # reads in a few seconds: the 10⁶ take it about 45 s of the 60)
+    case("r3-size-members-elements-1e6-copies", "scenario", "size", FSIM,
+         sub(FSC, "{name: stay1, element: stay}",
+             "{name: stay1, elements: [" + ", ".join(["stay"] * 1_000_000) + "]}"), names=F)
+    case("r3-size-members-elements-1e5-copies", "scenario", "size", FSIM,
+         sub(FSC, "{name: stay1, element: stay}",
+             "{name: stay1, elements: [" + ", ".join(["stay"] * 100_000) + "]}"), names=F)
+
+
+def _r3_envelopes():
+    F = (FSC,)
+    for id, cls, changes, names in [
+        ("per-element-0", "types", {"outputs.envelopes[0].per_element": 0}, F),
+        ("per-element-1e9", "size", {"outputs.envelopes[0].per_element": 10 ** 9}, F),
+        ("per-element-51", "size", {"outputs.envelopes[0].per_element": 51}, F),
+        ("per-element-float", "types", {"outputs.envelopes[0].per_element": 2.5}, F),
+        ("per-element-text", "types", {"outputs.envelopes[0].per_element": "2"}, F),
+        ("line-is-cable", "topology", {"outputs.envelopes[0].line": "stay"}, F),
+        ("line-near-miss", "topology", {"outputs.envelopes[0].line": "girdr"}, ("nearest: 'girder'",)),
+        ("lane-unknown", "topology", {"outputs.envelopes[0].line": DELETE, "outputs.envelopes[0].lane": "lane2"}, F),
+        ("station-key-x", "types", {"outputs.envelopes[0].x": 12.0}, F),
+        ("component-uy-2d", "topology", {"outputs.envelopes[0].components": ["uz", "uy"]}, F),
+        ("components-empty", "types", {"outputs.envelopes[0].components": []}, F),
+        ("name-of-bridge-output", "outputs", {"outputs.envelopes[0].name": "mid"}, F),
+        ("name-with-dot", "outputs", {"outputs.envelopes[0].name": "de.ck"}, F),
+        ("two-same-names", "outputs", {"outputs.envelopes[1]": {"name": "deck", "line": "girder"}}, F),
+        # names whose variables in response.nc are those of another output: <name>_dead, _max, …
+        ("name-force", "outputs", {"outputs.envelopes[0].name": "force"}, F),
+        ("name-force-output", "outputs", {"outputs.envelopes[0].name": "force_output"}, F),
+        ("names-deck-and-deck-static", "outputs", {"outputs.envelopes[1]": {"name": "deck_static", "line": "girder"}}, F),
+        ("names-deck-and-deck-t", "outputs", {"outputs.envelopes[1]": {"name": "deck_t", "line": "girder"}}, F),
+    ]:
+        case(f"r3-envelopes-{id}", "scenario", cls, FSIM, fsc(**changes), names=names)
+    # a girder line that is not one chain of beams: a beam girder.9 that does not continue it
+    case("r3-envelopes-line-not-a-chain", "scenario", "topology", FSIM,
+         yset(FB, {"elements[4]": {"id": "girder.9", "type": "beam", "nodes": ["T0", "B"], "section": "tower"}}),
+         fsc(**{"outputs.sections": DELETE}), names=(FSC, FB))
+    case("r3-sections-line-not-a-chain", "scenario", "topology", FSIM,
+         yset(FB, {"elements[4]": {"id": "girder.9", "type": "beam", "nodes": ["T0", "B"], "section": "tower"}}),
+         fsc(**{"outputs.envelopes": DELETE, "outputs.sections": [{"name": "M", "line": "girder", "x": 12.0}]}),
+         names=(FSC, FB))
+    # 50 stations per element of an 8 000-element beam: 400 001 stations, 1.2·10⁶ quantities (each
+    # station costs its element's matrices: many minutes before the run)
+    big = br(**{"nodes[0].id_range": [0, 8000], "nodes[0].to": [8000.0, 0.0, 0.0],
+                "elements[0].chain": [0, 8000],
+                "supports[1]": {"nodes": list(range(25, 8001, 25)), "fix": ["uz"]},
+                "lanes[0].chain": [0, 8000]})
+    case("r3-size-envelopes-per-element-50-on-8000-elements", "scenario", "size", SIM, big,
+         scn(**{"outputs.envelopes": [{"name": "deck", "line": "beam", "per_element": 50}]}),
+         names=("scenario.yaml",))
+
+
+def _r3_imported_and_bombs():
+    F = (FSC,)
+    to_mtx = fsc(bridge="mtx/bridge.yaml")
+    case("r3-mtx-force-outputs-on-imported-bridge", "scenario", "topology", FSIM, MTX_LANE, to_mtx, names=F)
+    case("r3-mtx-reaction-only-on-imported-bridge", "scenario", "topology", FSIM, MTX_LANE, to_mtx,
+         fsc(**{"outputs.sections": DELETE, "outputs.members": DELETE, "outputs.links": DELETE,
+                "outputs.envelopes": DELETE, "outputs.reactions": [{"name": "left", "node": 0}]}), names=F)
+    case("r3-mtx-envelope-on-lane-over-imported-matrices", "scenario", "topology", FSIM, MTX_LANE, to_mtx,
+         fsc(**{"outputs.sections": DELETE, "outputs.members": DELETE, "outputs.links": DELETE,
+                "outputs.reactions": DELETE, "outputs.envelopes": [{"name": "deck", "lane": "lane1"}]}), names=F)
+    case("r3-size-yaml-bomb-in-envelopes", "scenario", "size", FSIM,
+         sub(FSC, "  envelopes:\n", "  envelopes:\n" + alias_bomb(indent="    ") + "\n"), names=F)
+    case("r3-size-yaml-bomb-in-components", "scenario", "size", FSIM,
+         sub(FSC, "  sections:\n", "  sections:\n    - {name: B0, element: girder.1, components: &c0 [N, N, N, N, N, N, N, N, N]}\n"
+             + "\n".join(f"    - {{name: B{i}, element: girder.1, components: &c{i} [" + ", ".join([f"*c{i - 1}"] * 9) + "]}"
+                         for i in range(1, 9)) + "\n"), names=F)
+    case("r3-size-deep-yaml-in-components", "scenario", "size", FSIM,
+         sub(FSC, "components: [Vz, My]", "components: " + nested(10_000)), names=F)
+    # a sweep whose second run has a bad station, a case study on the 3D twin girder
+    case("r3-sweep-axis-section-x-off-line", "sweep", "outputs", SWEEP,
+         yset("sweep.yaml", {"scenario": FSC, "axes": {"outputs.sections[0].x": [12.0, 99.0]}}),
+         names=("sweep.yaml", FSC))
+    case("r3-sweep-axis-per-element-1e9", "sweep", "size", SWEEP,
+         yset("sweep.yaml", {"scenario": FSC, "axes": {"outputs.envelopes[0].per_element": [2, 10 ** 9]}}),
+         names=("sweep.yaml", FSC))
+    SS = ("study_scenario.yaml",)
+    for id, cls, changes, names in [
+        ("section-line-near-miss", "topology", {"outputs.sections": [{"name": "S", "line": "nort", "x": 12.0}]},
+         ("nearest: 'north'",)),
+        ("reaction-node-without-support", "topology", {"outputs.reactions": [{"name": "R", "node": 2}]}, SS),
+        ("link-without-rigid-links", "topology", {"outputs.links": [{"name": "L", "slave": 0}]}, SS),
+        ("section-name-is-point", "outputs", {"outputs.sections": [{"name": "A", "line": "north", "x": 6.0}]}, SS),
+    ]:
+        case(f"r3-casestudy-scenario-{id}", "casestudy", cls, STUDY, yset("study_scenario.yaml", changes), names=names)
+
+
+def _r3_influence():
+    O = ("--output",)
+    for id, spec, names in [
+        ("empty", "", O),
+        ("no-kind", "section", O),
+        ("kind-typo", "sectoin:girder+12", ("'section'",)),
+        ("section-x-nan", "section:girder+nan", O),
+        ("section-x-negative", "section:girder+-1", O),
+        ("section-line-near-miss", "section:girdr+12", ("nearest: 'girder'",)),
+        ("section-at-1.5", "section:girder.2@1.5", O),
+        ("section-element-near-miss", "section:girdr.2@0.5", ("nearest: 'girder.2'",)),
+        ("section-component-Vy-2d", "section:girder.2@0.5:Vy", ("nearest: 'Vz'",)),
+        ("section-components-twice", "section:girder.2@0.5:My,My", O),
+        ("section-components-trailing-colon", "section:girder.2@0.5:", O),
+        ("too-many-colons", "section:girder.2@0.5:My:Vz", O),
+        ("reaction-without-support", "reaction:2", O),
+        ("reaction-at-slave", "reaction:A1", O),
+        ("member-is-beam", "member:girder.1", O),
+        ("member-near-miss", "member:sty", ("nearest: 'stay'",)),
+        ("link-not-a-slave", "link:2", O),
+        ("link-near-miss", "link:A2", ("nearest: 'A1'",)),
+        ("node-unknown", "node:Z9", O),
+        ("node-rz-2d", "node:2:rz", O),
+    ]:
+        case(f"r3-influence-output-{id}", "cli", "cli", INFL + ("--output", spec), names=names)
+    M = ("--output", "section:girder+12:My")
+    case("r3-influence-output-same-name-twice", "cli", "cli",
+         INFL + ("--output", "M=section:girder+12", "--output", "M=reaction:0"), names=O)
+    case("r3-influence-no-output", "cli", "cli", INFL, names=("--output", "--outputs"))
+    for id, argv, names in [
+        ("bridge-missing", ("influence", "nowhere.yaml", "--lane", "lane1", "-o", "out") + M, ("nowhere.yaml",)),
+        ("bridge-is-scenario", ("influence", FSC, "--lane", "lane1", "-o", "out") + M, (FSC,)),
+        ("bridge-dev-zero", ("influence", "/dev/zero", "--lane", "lane1", "-o", "out") + M, ("/dev/zero",)),
+        ("lane-near-miss", ("influence", FB, "--lane", "lan1", "-o", "out") + M, ("nearest: 'lane1'",)),
+        ("lane-missing", ("influence", FB, "-o", "out") + M, ("--lane",)),
+        ("step-zero", INFL + M + ("--step", "0"), ("--step",)),
+        ("step-nan", INFL + M + ("--step", "nan"), ("--step",)),
+        ("step-1e-12", INFL + M + ("--step", "1e-12"), ("--step",)),
+        ("step-1e-300", INFL + M + ("--step", "1e-300"), ("--step",)),
+        ("points-per-element-1e9", INFL + M + ("--points-per-element", str(10 ** 9)), ("--points-per-element",)),
+        ("step-and-points-per-element", INFL + M + ("--step", "0.5", "--points-per-element", "4"),
+         ("--step", "--points-per-element")),
+        ("offset-off-deck", INFL + M + ("--offset", "50"), ("--offset",)),
+        ("offset-nan", INFL + M + ("--offset", "nan"), ("--offset",)),
+        ("outputs-missing", INFL + ("--outputs", "nowhere.yaml"), ("nowhere.yaml",)),
+        ("outputs-is-folder", INFL + ("--outputs", "mtx"), ("mtx",)),
+        ("outputs-dev-zero", INFL + ("--outputs", "/dev/zero"), ("/dev/zero",)),
+        ("outputs-plain-text", INFL + ("--outputs", TAKEN), (TAKEN,)),
+        ("outputs-is-bridge", INFL + ("--outputs", FB), (FB,)),
+        ("o-onto-file", INFL[:-2] + ("-o", TAKEN) + M, (TAKEN, "-o")),
+        ("o-folder-of-inputs", INFL[:-2] + ("-o", "mtx") + M, ("mtx", "-o")),
+        ("o-working-folder", INFL[:-2] + ("-o", ".") + M, ("-o",)),
+        ("o-bridge-file-overwrite", INFL[:-2] + ("-o", FB, "--overwrite") + M, (FB, "-o")),
+    ]:
+        cls = "places" if id.startswith(("o-", "outputs-", "bridge-")) else "cli"
+        case(f"r3-influence-{id}", "cli", cls, argv, names=names)
+    case("r3-influence-outputs-binary", "cli", "places", INFL + ("--outputs", "pic.png"),
+         write("pic.png", b"\x89PNG\r\n\x1a\n\x00\x00\x00\rIHDR" + NOT_UTF8), names=("pic.png",))
+    case("r3-influence-o-earlier-simulate-run", "cli", "places", INFL[:-2] + ("-o", "prev") + M,
+         write("prev/.vbgen-output.json", '{"vbgen": "0", "command": "simulate", "source": null, '
+               '"files": ["summary.json"]}\n'),
+         write("prev/summary.json", "{}\n"), names=("prev", "-o"))
+    # the --outputs file (influence_outputs.yaml), one mistake each
+    I = (IOUT,)
+    OF = INFL + ("--outputs", IOUT)
+    for id, cls, changes, names in [
+        ("outputs-a-list", "types", {"outputs": [{"sections": []}]}, I),
+        ("group-typo", "types", {"outputs.section": [{"name": "X", "line": "girder", "x": 3.0}]}, ("'sections'",)),
+        ("members-elements-duplicate", "outputs", {"outputs.members[0].elements": ["stay", "stay"]}, I),
+        ("bridge-dof-rz-2d", "topology", {"outputs.bridge[0].dof": "rz"}, I),
+        ("bridge-lane-s-off-deck", "outputs", {"outputs.bridge[1].s": 99.0}, I),
+        ("bridge-lane-offset-off-deck", "outputs", {"outputs.bridge[1].offset": 50.0}, I),
+        ("bridge-name-of-section", "outputs", {"outputs.bridge[0].name": "M_mid"}, I),
+        ("section-element-with-s", "outputs", {"outputs.sections[1].s": 3.0}, I),
+        ("name-with-slash", "outputs", {"outputs.reactions[0].name": "left/right"}, I),
+    ]:
+        case(f"r3-influence-file-{id}", "cli", cls, OF, yset(IOUT, changes), names=names)
+    case("r3-influence-file-only-envelopes", "cli", "outputs", OF,
+         write(IOUT, "outputs:\n  envelopes:\n    - {name: deck, line: girder}\n"), names=("--output", IOUT))
+    case("r3-influence-file-yaml-bomb", "cli", "size", OF,
+         write(IOUT, "outputs:\n  sections:\n" + alias_bomb(indent="    ") + "\n"), names=I)
+    # --overwrite onto the Matrix Market export that holds the bridge being read
+    case("r3-influence-o-export-holding-its-bridge-overwrite", "cli", "places",
+         ("influence", "mtx/bridge.yaml", "--lane", "lane1", "-o", "mtx", "--overwrite", "--output", "node:2:uz"),
+         MTX_LANE, names=("-o", "mtx"))
+    # imported matrices: force outputs refused, their names given
+    case("r3-influence-mtx-section", "cli", "topology",
+         ("influence", "mtx/bridge.yaml", "--lane", "lane1", "-o", "out", "--output", "section:beam+12"),
+         MTX_LANE, names=("--output",))
+    case("r3-influence-mtx-reaction-and-node", "cli", "topology",
+         ("influence", "mtx/bridge.yaml", "--lane", "lane1", "-o", "out", "--output", "node:2:uz",
+          "--output", "reaction:0:Fz"), MTX_LANE, names=("--output",))
+
+
+def _round3():
+    for part in (_r3_sections, _r3_reactions_members_links, _r3_envelopes, _r3_imported_and_bombs,
+                 _r3_influence):
+        part()
+
+
+
 for _part in (_types_vehicle, _types_bridge, _types_scenario, _physics, _mtx, _topology,
-              _outputs, _size, _places, _module, _cli, _sweep, _casestudy, _roughness, _round2):
+              _outputs, _size, _places, _module, _cli, _sweep, _casestudy, _roughness, _round2,
+              _round3):
     _part()
 
 _ids = [c.id for c in CASES]

@@ -77,3 +77,16 @@ def test_a_bad_force_output_is_refused_with_its_place(entry, where, nearest):
     assert where in text
     if nearest is not None:
         assert "nearest" in text and nearest in text
+
+
+def test_the_names_an_envelope_may_not_take_are_the_names_a_run_writes():
+    """force_outputs._RUN_NAMES (an envelope named like one of them would overwrite it in
+    response.nc) holds every name a run writes besides the envelopes' own."""
+    from vbgen.study.force_outputs import _RUN_NAMES
+    res = _run({"bridge": [{"name": "mid", "node": 25, "dof": "uz"}],
+                "sections": [{"name": "M", "lane": "east", "s": 160.0, "components": ["My"]}],
+                "envelopes": [{"name": "deck", "lane": "east", "per_element": 1}]})
+    ds = res.dataset
+    names = set(map(str, ds.data_vars)) | set(map(str, ds.coords)) | set(map(str, ds.dims))
+    written = {n for n in names if not n.startswith("deck_")}
+    assert written <= _RUN_NAMES, written - _RUN_NAMES

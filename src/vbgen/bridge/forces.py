@@ -213,7 +213,17 @@ class ForceSet:
         return len(self.quantities) - 1
 
     def _element_data(self, e: int):
-        """(full DOFs (12,), Λ (3, 3), L, node-1 position, k_g, m_g (global, 12×12), lumped)."""
+        """(full DOFs (12,), Λ (3, 3), L, node-1 position, k_g, m_g (global, 12×12), lumped),
+        made once per element (an envelope asks for several stations of each); sets
+        ``self._phi`` to the element's shear parameters."""
+        cache = self.__dict__.setdefault("_element_cache", {})
+        hit = cache.get(e)
+        if hit is None:
+            hit = cache[e] = (self._make_element_data(e), self._phi)
+        data, self._phi = hit
+        return data
+
+    def _make_element_data(self, e: int):
         model = self.model
         els = model.elements
         n1, n2 = (int(x) for x in els.nodes[e])

@@ -38,23 +38,55 @@ _ENVELOPE_KEYS = {"name", "line", "lane", "components", "per_element"}
 DEFAULT_ENVELOPE = ("uz", "My", "Vz")
 #: Most stations per element of an envelope.
 MAX_PER_ELEMENT = 50
+#: Most stations of all the envelopes of one run together (a 2 km deck in 1 m elements at 10
+#: per element); ``--lift-limits`` lifts it. Each station costs its element's matrices when
+#: the outputs are read and a row of the force recovery at every step, so 50 per element of an
+#: 8 000-element line (400 001 stations) would take many minutes before the run starts.
+MAX_ENVELOPE_STATIONS = 20_000
+#: The suffixes of an envelope's names in response.nc (study/force_results.py, envelope_data).
+_ENVELOPE_SUFFIXES = ("station", "element", "xi", "component", "unit", "max", "min", "t_max",
+                      "t_min", "dead", "static_max", "static_min", "daf")
+#: The names a run's response.nc holds besides the envelopes' (study/simulate.py, _dataset;
+#: study/force_results.py, force_data; the case study's dataset): no name of an envelope may
+#: be one of them, or it would replace it (``force`` would write ``force_dead``).
+_RUN_NAMES = frozenset({
+    "time", "bridge_output", "bridge_output_unit", "bridge_output_location", "vehicle_dof",
+    "vehicle_dof_unit", "vehicle_dof_kind", "contact", "bridge_displacement", "bridge_velocity",
+    "bridge_acceleration", "vehicle_displacement", "vehicle_velocity", "vehicle_acceleration",
+    "contact_force", "bridge_static_displacement", "body_point", "point_displacement",
+    "point_acceleration", "body", "xyz", "body_cg", "force_output", "force_output_unit",
+    "force_output_kind", "force_output_location", "force", "force_dead", "force_static",
+    "output", "static_displacement"})
 
 
 def _nearest(value, choices) -> str:
-    """' (nearest: X)' for the closest valid name, or ''."""
-    pool = [str(c) for c in choices]
-    hit = difflib.get_close_matches(str(value), pool, n=1, cutoff=0.0) if pool else []
-    return f" (nearest: {hit[0]!r})" if hit else ""
+    """' (nearest: X)' for the closest valid name, or ''. Compared without regard to case
+    (a 't0' for the node 'T0'), so a short id that shares one character does not win."""
+    pool: dict[str, str] = {}
+    for c in choices:
+        pool.setdefault(str(c).lower(), str(c))
+    hit = difflib.get_close_matches(str(value).lower(), list(pool), n=1, cutoff=0.0) if pool else []
+    return f" (nearest: {pool[hit[0]]!r})" if hit else ""
 
 
-def _element_index(model, node, key: str, problems, kinds=None) -> int | None:
-    """Row of the element named at ``node[key]``, of one of ``kinds``; None after a problem."""
+def _element_index(model, node, key: str, problems, kinds=None, pool=None) -> int | None:
+    """Row of the element named at ``node[key]``, of one of ``kinds``; None after a problem.
+    The nearest name of an unknown id is one of ``pool`` (default: the elements of ``kinds``,
+    else every element)."""
     ids = model.elements.ids
     want = node.value.get(key)
     index = _element_ids(model)
     e = index.get(str(want)) if isinstance(want, (str, int)) and not isinstance(want, bool) else None
+    if e is None and (isinstance(want, bool) or not isinstance(want, (str, int))):
+        problems.append(node.problem(f"'{key}' must be an element id (a text), got {want!r}",
+                                     "give the id of an element of the bridge file (a chain's "
+                                     "elements are <id>.1, <id>.2, …)", key=key))
+        return None
     if e is None:
-        problems.append(node.problem(f"no element {want!r} in the bridge{_nearest(want, ids)}",
+        if pool is None:
+            pool = ids if kinds is None else _ids_of_kinds(model, kinds)
+        near = _nearest(want, pool or ids)
+        problems.append(node.problem(f"no element {want!r} in the bridge{near}",
                                      "give the id of an element of the bridge file (a chain's "
                                      "elements are <id>.1, <id>.2, …)", key=key))
         return None
@@ -65,6 +97,11 @@ def _element_index(model, node, key: str, problems, kinds=None) -> int | None:
             "of springs are 'members' outputs", key=key))
         return None
     return e
+
+
+def _ids_of_kinds(model, kinds) -> list:
+    """The ids of the elements of one of ``kinds``."""
+    return [i for i, k in zip(model.elements.ids, model.elements.kind) if k in kinds]
 
 
 def _element_ids(model) -> dict[str, int]:
@@ -285,6 +322,18 @@ def _station(item, model, lanes, problems) -> tuple[int, float, str] | None:
                                      "or 'x'), 'line' (+ 'x') or 'lane' (+ 's')",
                                      "write {name: A, element: girder.10, at: 0.5}"))
         return None
+    # a station key of another form would be ignored: the station would not be the one meant
+    foreign, meaning = {"element": ("s", "a lane position"), "line": ("s", "a lane position"),
+                        "lane": ("x", "a distance along an element or a girder line")}[given[0]]
+    if item.has(foreign):
+        right = {"element": "'at' (a fraction of the element) or 'x' (m from its first node)",
+                 "line": "'x' (m along the line)", "lane": "'s' (m along the lane)"}[given[0]]
+        problems.append(item.problem(f"'{foreign}' is {meaning}; a station on {given[0]} "
+                                     f"{item.value[given[0]]!r} is given by {right}",
+                                     f"remove '{foreign}', or give the station as " +
+                                     ("lane + s" if foreign == "s" else "element + x or line + x"),
+                                     key=foreign))
+        return None
     if given[0] == "element":
         e = _element_index(model, item, "element", problems, kinds=("beam",))
         if e is None:
@@ -295,7 +344,7 @@ def _station(item, model, lanes, problems) -> tuple[int, float, str] | None:
                                          "or 'x' (m from its first node), not both", "keep one", key="x"))
             return None
         if item.has("x"):
-            x = number(item, "x", problems)
+            x = number(item, "x", problems, unit="m from the element's first node")
             if x is None:
                 return None
             if not 0.0 <= x <= L:
@@ -306,7 +355,8 @@ def _station(item, model, lanes, problems) -> tuple[int, float, str] | None:
                 return None
             xi = x / L
         else:
-            xi = number(item, "at", problems, default=0.5)
+            xi = number(item, "at", problems, default=0.5,
+                        unit="a fraction of the element: 0 at its first node, 1 at its second")
             if xi is None:
                 return None
             if not 0.0 <= xi <= 1.0:
@@ -323,7 +373,7 @@ def _station(item, model, lanes, problems) -> tuple[int, float, str] | None:
     if res is None:
         return None
     gl, _ = res
-    pos = number(item, key, problems)
+    pos = number(item, key, problems, unit="m along the line" if key == "x" else "m along the lane")
     if pos is None:
         problems.append(item.problem(f"no position '{key}'", f"add {key}: <m>"))
         return None
@@ -346,21 +396,38 @@ def _station(item, model, lanes, problems) -> tuple[int, float, str] | None:
     return e, xi, f"{given[0]} {gl.name} {key}={pos:g} m (element {model.elements.ids[e]} at {xi:.6g})"
 
 
-def _node(item, key: str, model, problems) -> int | None:
+def _node(item, key: str, model, problems, pool=None,
+          what: str = "a node id of the bridge file") -> int | None:
+    """Row of the node at ``item[key]``; None after a problem. The nearest name of an unknown
+    id is one of ``pool`` (the nodes valid there, e.g. the supported ones), else any node."""
     v = item.value.get(key)
     try:
         return model.node_index(v)
     except (KeyError, TypeError):
-        problems.append(item.problem(f"no node {v!r} in the bridge{_nearest(v, model.nodes.ids)}",
-                                     "give a node id of the bridge file", key=key))
+        near = _nearest(v, pool) if pool else _nearest(v, model.nodes.ids)
+        problems.append(item.problem(f"no node {v!r} in the bridge{near}", f"give {what}", key=key))
         return None
+
+
+def _supported_nodes(model) -> list:
+    """Ids of the nodes with a support (a fixed direction or a spring to the ground)."""
+    spec = model.spec
+    keys = list(spec.restraints) + [k for k, _, _ in spec.ground_springs]
+    return list(dict.fromkeys(model.nodes.ids[model.node_index(k)] for k in keys))
+
+
+def _slave_nodes(model) -> list:
+    """Ids of the slave nodes of the rigid links."""
+    return list(dict.fromkeys(model.nodes.ids[model.node_index(s)]
+                              for _, s, _ in model.spec.rigid_links))
 
 
 def _reaction(item, name, model, fs: ForceSet, problems) -> None:
     if not item.has("node"):
         problems.append(item.problem("a reaction output needs 'node'", "write {name: left, node: 1}"))
         return
-    row = _node(item, "node", model, problems)
+    row = _node(item, "node", model, problems, pool=_supported_nodes(model),
+                what="a node of the bridge's 'supports:'")
     if row is None:
         return
     spec = model.spec
@@ -374,11 +441,17 @@ def _reaction(item, name, model, fs: ForceSet, problems) -> None:
     if model.dimension == 2:
         supported = [c for c in supported if c in ("Fx", "Fz", "My")]
     nid = item.value["node"]
+    if not supported and row in {model.node_index(s) for _, s, _ in spec.rigid_links}:
+        problems.append(item.problem(f"node {nid!r} is the slave of a rigid link: it has no "
+                                     "support of its own (a slave cannot be restrained; its "
+                                     "master carries what it brings)",
+                                     f"ask for the force of the link on it: links: [{{name: ..., "
+                                     f"slave: {nid}}}], or give a node of the bridge's 'supports:'",
+                                     key="node"))
+        return
     if not supported:
-        restrained = [model.nodes.ids[model.node_index(k)] for k in spec.restraints] + \
-            [model.nodes.ids[model.node_index(k)] for k, _, _ in spec.ground_springs]
         problems.append(item.problem(f"node {nid!r} has no support (no fixed direction, no spring "
-                                     f"to the ground){_nearest(nid, restrained)}",
+                                     f"to the ground){_nearest(nid, _supported_nodes(model))}",
                                      "give a node of the bridge's 'supports:'", key="node"))
         return
     comps = _components(item, supported, supported, problems, f"the support at node {nid!r}")
@@ -394,6 +467,8 @@ def _member(item, name, model, fs: ForceSet, problems) -> None:
                                      "or spring)", "write {name: stay1, element: C12} or "
                                      "{name: stays, type: cable}"))
         return
+    key = given[0]
+    members = _ids_of_kinds(model, _MEMBER_TYPES)
     if item.has("type"):
         kind = item.value["type"]
         if not isinstance(kind, str) or kind not in _MEMBER_TYPES:
@@ -410,7 +485,7 @@ def _member(item, name, model, fs: ForceSet, problems) -> None:
             return
         names = [f"{name}:{model.elements.ids[e]}" for e in rows]
     elif item.has("element"):
-        rows = [_element_index(model, item, "element", problems)]
+        rows = [_element_index(model, item, "element", problems, pool=members)]
         names = [name]
     else:
         ids = item.value["elements"]
@@ -419,14 +494,19 @@ def _member(item, name, model, fs: ForceSet, problems) -> None:
                                          "write elements: [C1, C2]", key="elements"))
             return
         index = _element_ids(model)
-        rows, names = [], []
+        rows, names, seen = [], [], set()
         for eid in ids:
             e = index.get(str(eid)) if isinstance(eid, (str, int)) and not isinstance(eid, bool) else None
             if e is None:
                 problems.append(item.problem(f"no element {eid!r} in the bridge"
-                                             f"{_nearest(eid, model.elements.ids)}",
+                                             f"{_nearest(eid, members or model.elements.ids)}",
                                              "give ids of elements of the bridge file", key="elements"))
                 return
+            if e in seen:      # the same quantity twice (and 10⁶ copies of one id are no job)
+                problems.append(item.problem(f"element {eid!r} is listed twice in 'elements'",
+                                             "list each element once", key="elements"))
+                return
+            seen.add(e)
             rows.append(e)
             names.append(f"{name}:{eid}")
     for e, qname in zip(rows, names):
@@ -447,7 +527,7 @@ def _member(item, name, model, fs: ForceSet, problems) -> None:
         else:
             problems.append(item.problem(f"element {eid!r} is a beam: its forces are a "
                                          "'sections' output", "write sections: [{name: ..., "
-                                         f"element: {eid}, at: 0.5}}]", key="element"))
+                                         f"element: {eid}, at: 0.5}}]", key=key))
             return
 
 
@@ -456,14 +536,15 @@ def _link(item, name, model, fs: ForceSet, problems) -> None:
         problems.append(item.problem("a rigid-link output needs 'slave' (the link's slave node)",
                                      "write {name: anchor, slave: A1}"))
         return
-    row = _node(item, "slave", model, problems)
+    row = _node(item, "slave", model, problems, pool=_slave_nodes(model),
+                what="the slave node of a link of the bridge's 'rigid_links:'")
     if row is None:
         return
     slaves = {model.node_index(s): s for _, s, _ in model.spec.rigid_links}
     if row not in slaves:
         sid = item.value["slave"]
         problems.append(item.problem(f"node {sid!r} is not the slave of a rigid link"
-                                     f"{_nearest(sid, [model.nodes.ids[r] for r in slaves])}",
+                                     f"{_nearest(sid, _slave_nodes(model))}",
                                      "give the slave node of a link of the bridge's 'rigid_links:'",
                                      key="slave"))
         return
@@ -474,6 +555,22 @@ def _link(item, name, model, fs: ForceSet, problems) -> None:
 
 
 # -- envelopes ------------------------------------------------------------------------------------
+
+def _envelope_clash(name: str, stored: dict) -> str | None:
+    """What is wrong with the names envelope ``name`` would write into response.nc
+    (``<name>_<suffix>``): one the run itself writes, or one of an earlier envelope (the
+    variables of 'deck_static' are 'deck_static_max', … and 'deck' writes 'deck_static_max'
+    too); None if they are free."""
+    for s in _ENVELOPE_SUFFIXES:
+        var = f"{name}_{s}"
+        if var in _RUN_NAMES:
+            return (f"envelope {name!r} would write {var!r} into response.nc, where the run "
+                    f"writes its own {var!r}")
+        if var in stored:
+            return (f"envelope {name!r} would write {var!r} into response.nc, which envelope "
+                    f"{stored[var]!r} writes too")
+    return None
+
 
 @dataclass
 class Envelope:
@@ -490,6 +587,34 @@ class Envelope:
     extra: dict = field(default_factory=dict)
 
 
+def _envelope_stations(fs: ForceSet, model, name: str, gl: GirderLine, per: int, comps) -> Envelope:
+    """The stations of one envelope (``per`` evenly spaced from each element's first node, and
+    the line's end), their quantities added to ``fs``."""
+    xs, es, xis = [], [], []
+    for j, e in enumerate(gl.elements):
+        L = float(model.elements.length[e])
+        for i in range(per):
+            t = i / per
+            xs.append(gl.starts[j] + t * L)
+            es.append(e)
+            xis.append(1.0 - t if gl.reversed_[j] else t)
+    xs.append(gl.length)
+    es.append(gl.elements[-1])
+    xis.append(0.0 if gl.reversed_[-1] else 1.0)
+    env = Envelope(name, gl.name, np.array(xs), es, np.array(xis), comps, offset=len(fs.quantities))
+    sec = [c for c in comps if c in SECTION_COMPONENTS]
+    dfl = [c for c in comps if c in DEFLECTION_COMPONENTS]
+    for x, e, xi in zip(xs, es, xis):
+        tag = f"{name}@{x:.6g}"
+        got = {}
+        if sec:
+            got.update(zip(sec, fs.add_section(tag, e, xi, sec, f"{gl.name} x={x:g} m")))
+        if dfl:
+            got.update(zip(dfl, fs.add_deflection(tag, e, xi, dfl, f"{gl.name} x={x:g} m")))
+        env.extra.setdefault("index", []).append([got[c] for c in comps])
+    return env
+
+
 def parse_envelopes(onode, model, lanes, problems, taken: set) -> tuple[ForceSet | None, list]:
     """(ForceSet of every envelope's stations, [Envelope]) of ``outputs.envelopes``."""
     items = _entries(onode, "envelopes", problems)
@@ -497,9 +622,13 @@ def parse_envelopes(onode, model, lanes, problems, taken: set) -> tuple[ForceSet
         return None, []
     if not _needs_elements(model, onode, "envelopes along a girder line", problems):
         return None, []
+    from .. import limits
     fs = ForceSet(model)
     envs = []
     n0 = len(problems)
+    stored: dict[str, str] = {}      # a name in response.nc → the envelope that writes it
+    stations = 0                     # of the envelopes so far
+    cap = float("inf") if limits.lifted() else MAX_ENVELOPE_STATIONS
     allowed = tuple(DEFLECTION_COMPONENTS if model.dimension == 3 else ("ux", "uz")) + _section_components(model)
     for k, item in enumerate(items):
         unknown_keys(item, _ENVELOPE_KEYS, problems, "an envelope")
@@ -508,9 +637,16 @@ def parse_envelopes(onode, model, lanes, problems, taken: set) -> tuple[ForceSet
             problems.append(item.problem(f"output name {name!r} is used twice",
                                          "give every output a unique name", key="name"))
         taken.add(name)
+        clash = _envelope_clash(name, stored)
+        if clash is not None:
+            problems.append(item.problem(clash, "give the envelope another name (its variables "
+                                         "in response.nc are <name>_max, <name>_static_max, "
+                                         "<name>_t_max, <name>_dead, …)", key="name"))
+        stored.update((f"{name}_{s}", name) for s in _ENVELOPE_SUFFIXES)
         res = _line_or_lane(item, model, lanes, problems, "x")
         comps = _components(item, allowed, DEFAULT_ENVELOPE, problems, "an envelope")
-        per = number(item, "per_element", problems, integer=True, positive=True, default=2)
+        per = number(item, "per_element", problems, integer=True, positive=True, default=2,
+                     unit="stations per element, e.g. 2")
         if per is not None and per > MAX_PER_ELEMENT:
             problems.append(item.problem(f"per_element = {per} is more stations than an "
                                          f"envelope needs (at most {MAX_PER_ELEMENT})",
@@ -519,36 +655,19 @@ def parse_envelopes(onode, model, lanes, problems, taken: set) -> tuple[ForceSet
         if res is None or comps is None or per is None:
             continue
         gl, _ = res
-        xs, es, xis = [], [], []
-        for j, e in enumerate(gl.elements):
-            L = float(model.elements.length[e])
-            for i in range(per):
-                t = i / per
-                xs.append(gl.starts[j] + t * L)
-                es.append(e)
-                xis.append(1.0 - t if gl.reversed_[j] else t)
-        e_last = gl.elements[-1]
-        xs.append(gl.length)
-        es.append(e_last)
-        xis.append(0.0 if gl.reversed_[-1] else 1.0)
-        env = Envelope(name, gl.name, np.array(xs), es, np.array(xis), comps,
-                       offset=len(fs.quantities))
-        for x, e, xi in zip(xs, es, xis):
-            sec = [c for c in comps if c in SECTION_COMPONENTS]
-            dfl = [c for c in comps if c in DEFLECTION_COMPONENTS]
-            tag = f"{name}@{x:.6g}"
-            got = {}
-            if sec:
-                got.update(zip(sec, fs.add_section(tag, e, xi, sec, f"{gl.name} x={x:g} m")))
-            if dfl:
-                got.update(zip(dfl, fs.add_deflection(tag, e, xi, dfl, f"{gl.name} x={x:g} m")))
-            env.extra.setdefault("index", []).append([got[c] for c in comps])
-        envs.append(env)
-    from .. import limits
-    too_many = limits.exceeded("history_values", len(fs.quantities) * 8, file=onode.file,
-                               line=onode.line, key="outputs.envelopes") if fs.quantities else None
-    if too_many is not None:
-        problems.append(too_many)
+        # counted before any station is made: each one costs its element's matrices
+        stations += per * len(gl.elements) + 1
+        if stations > cap:
+            before = ", with the envelopes before it" if envs else ""
+            problems.append(item.problem(
+                f"{stations} envelope stations ({per} per element of the {len(gl.elements)} "
+                f"elements of {gl.name!r} and its end{before}) "
+                f"is beyond the limit {MAX_ENVELOPE_STATIONS} (a 2 km deck in 1 m elements at 10 "
+                "per element)", "give a smaller per_element (the critical station needs a few per "
+                "element), or a shorter line; to run it on purpose, give --lift-limits",
+                key="per_element"))
+            continue
+        envs.append(_envelope_stations(fs, model, name, gl, per, comps))
     if len(problems) > n0 or not envs:
         return None, []
     return fs, envs

@@ -179,9 +179,11 @@ def plot_envelopes(ds, out, write) -> list:
     line. The dead load is a constant per station; the NetCDF has it and the totals."""
     import matplotlib.pyplot as plt
     paths = []
-    names = [str(k)[:-len("_max")] for k in ds.data_vars if str(k).endswith("_max")
-             and not str(k).endswith("_static_max") and not str(k).endswith("_t_max")
-             and f"{str(k)[:-4]}_station" in ds.coords]
+    # an envelope is a pair of dimensions <name>_station and <name>_component (its names are
+    # checked not to clash with the run's own, docs/section-forces.md)
+    names = [str(d)[:-len("_station")] for d in ds.dims if str(d).endswith("_station")
+             and f"{str(d)[:-len('_station')]}_component" in ds.dims
+             and f"{str(d)[:-len('_station')]}_max" in ds]
     for name in names:
         x = np.asarray(ds[f"{name}_station"].values)
         comps = [str(c) for c in ds[f"{name}_component"].values]

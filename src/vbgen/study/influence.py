@@ -33,6 +33,7 @@ import io
 import math
 import os
 import re
+import stat
 import warnings
 from dataclasses import dataclass, field
 
@@ -364,10 +365,25 @@ def _section_place(place: str) -> dict:
 # -- the computation ----------------------------------------------------------------------------
 
 def _nearest(value, choices) -> str:
-    """' (nearest: X)' for the closest valid name, or ''."""
-    pool = [str(c) for c in choices]
-    hit = difflib.get_close_matches(str(value), pool, n=1, cutoff=0.0) if pool else []
-    return f" (nearest: {hit[0]!r})" if hit else ""
+    """' (nearest: X)' for the closest valid name, or ''; compared without regard to case."""
+    pool: dict[str, str] = {}
+    for c in choices:
+        pool.setdefault(str(c).lower(), str(c))
+    hit = difflib.get_close_matches(str(value).lower(), list(pool), n=1, cutoff=0.0) if pool else []
+    return f" (nearest: {pool[hit[0]]!r})" if hit else ""
+
+
+def _not_a_regular_file(path) -> str | None:
+    """Why ``path`` must not be read at all (a device such as /dev/zero never ends, a pipe may
+    never be written), or None: a regular file, a folder or a missing path, of which the
+    reader says what is wrong."""
+    try:
+        mode = os.stat(os.fspath(path)).st_mode
+    except (OSError, TypeError, ValueError):
+        return None
+    if stat.S_ISREG(mode) or stat.S_ISDIR(mode):
+        return None
+    return "is not a regular file (a device, a pipe or a socket), so it is not read"
 
 
 def _cli(key: str, message: str, fix: str) -> Problem:
@@ -405,8 +421,13 @@ def influence_lines(bridge, lane: str, outputs=(), *, outputs_file=None, step: f
 
     problems: list[Problem] = []
     step, ppe, offset = _check_arguments(step, points_per_element, offset, problems)
+    built = hasattr(bridge, "T") and hasattr(bridge, "static")
+    odd = None if built else _not_a_regular_file(bridge)
+    if odd is not None:                  # /dev/zero would be read until the memory is gone
+        raise InputError(problems + [Problem(str(bridge), None, "", odd,
+                                             "give the bridge YAML file")])
     try:
-        model = bridge if hasattr(bridge, "T") and hasattr(bridge, "static") else load_bridge(bridge)
+        model = bridge if built else load_bridge(bridge)
         lanes = {ln.name: ln for ln in build_lanes(model)}
     except InputError as exc:            # reported with the arguments' own problems
         raise InputError(problems + exc.problems) from None
@@ -472,6 +493,37 @@ def _finite(v) -> bool:
             and math.isfinite(float(v)))
 
 
+def _file_mappings(outputs_file, problems) -> list:
+    """The ``outputs:`` mapping of an ``--outputs`` file (a list of one, or none after a
+    problem): a regular YAML file whose ``outputs:`` (or whose top level) lists outputs."""
+    mappings: list = []
+    odd = _not_a_regular_file(outputs_file) if outputs_file is not None else None
+    try:
+        if odd is not None:              # /dev/zero would be read until the memory is gone
+            raise InputError(Problem(str(outputs_file), None, "", odd,
+                                     "give --outputs a YAML file with an 'outputs:' mapping"))
+        root = load_yaml(outputs_file) if outputs_file is not None else None
+    except InputError as exc:            # reported with the other problems
+        problems.extend(exc.problems)
+        root = None
+    if root is not None:
+        if root.has("outputs"):
+            mappings.append(root["outputs"])
+        elif root.is_map() and any(root.has(k) for k in ("nodes", "elements", "materials")):
+            # a bridge file has 'sections:' too (of the beams): not an outputs mapping
+            problems.append(root.problem("this is a bridge file (nodes:, elements:), not a file of "
+                                         "outputs", "give --outputs a YAML file with an 'outputs:' "
+                                         "mapping, e.g. outputs: {sections: [{name: M, line: "
+                                         "girder, x: 15.0}]} (docs/influence-lines.md)"))
+        elif root.is_map() and any(root.has(k) for k in _FORCE_GROUPS + ("bridge",)):
+            mappings.append(Node(root.file, root.value, "outputs", root.line))
+        else:
+            problems.append(root.problem("no 'outputs:' mapping in the file",
+                                         "write outputs: {sections: [{name: M, line: girder, x: "
+                                         "15.0}]} (docs/section-forces.md)"))
+    return mappings
+
+
 def _read_outputs(model, lanes, outputs, outputs_file, problems) -> _Request:
     """The request of an outputs file, an outputs mapping and the text forms, in that order."""
     from .force_outputs import parse_force_outputs
@@ -484,21 +536,7 @@ def _read_outputs(model, lanes, outputs, outputs_file, problems) -> _Request:
             req.forces.append((fs, source))
             req.order.append(("force", len(req.forces) - 1))
 
-    mappings = []
-    try:
-        root = load_yaml(outputs_file) if outputs_file is not None else None
-    except InputError as exc:            # reported with the other problems
-        problems.extend(exc.problems)
-        root = None
-    if root is not None:
-        if root.has("outputs"):
-            mappings.append(root["outputs"])
-        elif root.is_map() and any(root.has(k) for k in _FORCE_GROUPS + ("bridge",)):
-            mappings.append(Node(root.file, root.value, "outputs", root.line))
-        else:
-            problems.append(root.problem("no 'outputs:' mapping in the file",
-                                         "write outputs: {sections: [{name: M, line: girder, x: "
-                                         "15.0}]} (docs/section-forces.md)"))
+    mappings = _file_mappings(outputs_file, problems)
     if isinstance(outputs, (str, os.PathLike, dict, Node)):   # one output, not a list of them
         outputs = [outputs]
     texts = []
