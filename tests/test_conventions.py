@@ -92,3 +92,42 @@ def test_lateral_offset_is_left_of_travel_and_couples_torsion_by_theta_cross_r()
         w, _, _ = lane.displacement(s, e, u_free)
         # The contact sits at global y = direction·e, and θ × r gives w = y·θ.
         assert w[0] == pytest.approx(direction * e[0] * theta, rel=1e-12)
+
+
+def test_section_force_and_reaction_signs():
+    """docs/conventions.md, "Section forces and reactions": on the simply supported deck beam
+    along +X (default axes, z' up) a downward load at a gives My = +P·a(L−a)/L under it
+    (sagging positive), Vz = +P(L−a)/L before it and −P·a/L after it (dMy/dx' = Vz), upward
+    support reactions Fz > 0 (the force of the support on the bridge), and for a load to the
+    left of the deck axis (e > 0) a torque T that is the moment of the load about +x'."""
+    from vbgen.bridge.forces import ForceSet
+
+    model = load_bridge(ROOT / "examples" / "ss_beam_3d" / "bridge.yaml")
+    lane = build_lanes(model)[0]
+    xyz = model.nodes.xyz
+    L = lane.bridge_length
+    x0 = xyz[model.elements.nodes[0, 0], 0]
+    assert model.elements.axes[0][2] @ [0.0, 0.0, 1.0] > 0.99        # z' up on this deck
+    fs = ForceSet(model)
+    e = 3
+    fs.add_section("before", e, 0.5, ["Vz", "My", "T"], "before the load")
+    e2 = len(model.elements.ids) - 3
+    fs.add_section("after", e2, 0.5, ["Vz"], "after the load")
+    row = model.elements.nodes[0, 0]
+    spec = model.spec
+    key = spec.node_keys[row]
+    fixed = [d in spec.restraints.get(key, ()) for d in ("ux", "uy", "uz", "rx", "ry", "rz")]
+    fs.add_reaction("left", int(row), ["Fz"], fixed, np.zeros(6), "left support")
+    a = 0.5 * L
+    P = 1.0
+    il = fs.influence(lane, [lane.bridge_start + a], offset=lane.offset + 0.5)[0]
+    xs = np.mean(xyz[model.elements.nodes[e], 0]) - x0
+    assert il[0] == pytest.approx(P * (L - a) / L, rel=1e-6)          # Vz before the load > 0
+    assert il[1] == pytest.approx(P * xs * (L - a) / L, rel=1e-6)     # My sagging > 0
+    assert il[3] == pytest.approx(-P * a / L, rel=1e-6)               # Vz after the load < 0
+    assert il[4] == pytest.approx(P * (L - a) / L, rel=1e-6)          # Fz up
+    # a downward load at e left of the axis (+Y for travel in +X) has the moment
+    # (0, e, 0) × (0, 0, −P) = −P·e about +x'; both ends hold rx, so each support takes P·e/2
+    # and the part before the station is in equilibrium with T on its face: T = −P·e/2
+    e_load = lane.offset + 0.5
+    assert il[2] == pytest.approx(-P * e_load / 2, rel=1e-6)
