@@ -247,6 +247,42 @@ def _line_or_lane(item, model, lanes, problems, x_key: str):
     return gl, rows
 
 
+# -- a point of the deck under a lane ----------------------------------------------------------------
+
+def lane_point_row(item, lanes: dict, ndof: int, problems):
+    """(row (1 × ndof sparse), text) of the deck's vertical displacement under ``item``'s lane
+    position (``lane``, ``s`` m along it, ``offset`` m from the lane centre), through the lane's
+    shape functions; None after a problem (an unknown lane with the nearest name, no ``s``, a
+    position off the deck or an offset beyond it)."""
+    import scipy.sparse as sp
+    lname = item.value["lane"]
+    if not isinstance(lname, str) or lname not in lanes:
+        problems.append(item.problem(f"no lane {lname!r}{_nearest(lname, lanes)}",
+                                     f"use one of {', '.join(lanes) or '(none)'}", key="lane"))
+        return None
+    lane = lanes[lname]
+    s = number(item, "s", problems, required=True, unit="m along the lane")
+    off = number(item, "offset", problems, default=0.0, unit="m from the lane centre")
+    if s is None or off is None:
+        return None
+    if not bool(lane.on_bridge(s)):
+        problems.append(item.problem(f"s = {s:g} m is not on the bridge (lane {lname!r}: "
+                                     f"{lane.bridge_start:g} … {lane.bridge_end:g} m)",
+                                     "give a position on the deck", key="s"))
+        return None
+    from ..errors import InputError
+    try:
+        dofs, N, _, _ = lane.shape(np.array([s]), np.array([lane.offset + off]))
+    except InputError:
+        problems.append(item.problem(f"offset = {off:g} m is off the deck of lane {lname!r}",
+                                     "give an offset over the deck", key="offset"))
+        return None
+    keep = dofs[0] >= 0
+    row = sp.csr_matrix((N[0][keep], (np.zeros(int(keep.sum()), int), dofs[0][keep])),
+                        shape=(1, ndof))
+    return row, f"lane {lname} s={s:g} m offset={off:g} m"
+
+
 # -- the entries ----------------------------------------------------------------------------------
 
 def _entries(onode, key: str, problems):

@@ -640,34 +640,12 @@ def _displacement(item: Node, default: str, model, lanes, taken: set, req: _Requ
 def _lane_displacement(item: Node, name: str, model, lanes, req: _Request, problems,
                        source: str) -> None:
     """The deck's vertical displacement under a lane position (its shape functions there)."""
-    from ..validate import number
-
-    lname = item.value["lane"]
-    if not isinstance(lname, str) or lname not in lanes:
-        problems.append(item.problem(f"no lane {lname!r}{_nearest(lname, lanes)}",
-                                     f"use one of {', '.join(lanes) or '(none)'}", key="lane"))
+    from .force_outputs import lane_point_row
+    got = lane_point_row(item, lanes, model.ndof, problems)
+    if got is None:
         return
-    ln = lanes[lname]
-    s = number(item, "s", problems, required=True, unit="m along the lane")
-    off = number(item, "offset", problems, default=0.0, unit="m from the lane centre")
-    if s is None or off is None:
-        return
-    if not bool(ln.on_bridge(s)):
-        problems.append(item.problem(f"s = {s:g} m is not on the bridge (lane {lname!r}: "
-                                     f"{ln.bridge_start:g} … {ln.bridge_end:g} m)",
-                                     "give a position on the deck", key="s"))
-        return
-    try:
-        dofs, N, _, _ = ln.shape(np.array([s]), np.array([ln.offset + off]))
-    except InputError:
-        problems.append(item.problem(f"offset = {off:g} m is off the deck of lane {lname!r}",
-                                     "give an offset over the deck", key="offset"))
-        return
-    keep = dofs[0] >= 0
-    row = sp.csr_matrix((N[0][keep], (np.zeros(int(keep.sum()), int), dofs[0][keep])),
-                        shape=(1, model.ndof))
-    _add_row(req, InfluenceQuantity(f"{name}.w", "displacement", "m/N", "m",
-                                    f"deck under lane {lname} s={s:g} m offset={off:g} m",
+    row, where = got
+    _add_row(req, InfluenceQuantity(f"{name}.w", "displacement", "m/N", "m", f"deck under {where}",
                                     source), row)
 
 

@@ -970,28 +970,10 @@ def _bridge_output(item: Node, k: int, bridge, T, lanes: dict, add, problems) ->
 def _lane_output(item: Node, name: str, bridge, lanes: dict, add, problems) -> None:
     """A bridge output at ``s`` along a lane (``offset`` from its line): the deck's vertical
     displacement there, through the lane's shape functions."""
-    import scipy.sparse as sp
-    lname = item.value["lane"]
-    if not isinstance(lname, str) or lname not in lanes:
-        problems.append(item.problem(f"no lane {lname!r}", f"use one of {', '.join(lanes)}",
-                                     key="lane"))
-        return
-    lane = lanes[lname]
-    s = number(item, "s", problems)
-    off = number(item, "offset", problems, default=0.0)
-    if s is None:
-        problems.append(item.problem("no position 's' along the lane", "add s: <m>"))
-        return
-    if not bool(lane.on_bridge(s)):
-        problems.append(item.problem(f"s = {s:g} m is not on the bridge (lane {lname!r}: "
-                                     f"{lane.bridge_start:g} … {lane.bridge_end:g} m)",
-                                     "give a position on the deck", key="s"))
-        return
-    dofs, N, _, _ = lane.shape(np.array([s]), np.array([lane.offset + off]))
-    keep = dofs[0] >= 0
-    r = sp.csr_matrix((N[0][keep], (np.zeros(keep.sum(), int), dofs[0][keep])),
-                      shape=(1, bridge.ndof))
-    add(BridgeOutput(name, r, "m", f"lane {lname} s={s:g} m offset={off:g} m"))
+    from .force_outputs import lane_point_row
+    got = lane_point_row(item, lanes, bridge.ndof, problems)
+    if got is not None:
+        add(BridgeOutput(name, got[0], "m", got[1]))
 
 
 def _section_point(item: Node, bridge, T, add, problems) -> None:
