@@ -213,15 +213,12 @@ class ForceSet:
         return len(self.quantities) - 1
 
     def _element_data(self, e: int):
-        """(full DOFs (12,), Λ (3, 3), L, node-1 position, k_g, m_g (global, 12×12), lumped),
-        made once per element (an envelope asks for several stations of each); sets
-        ``self._phi`` to the element's shear parameters."""
+        """(full DOFs (12,), Λ (3, 3), L, node-1 position, k_g, m_g (global, 12×12), lumped,
+        (Φ_y, Φ_z)), made once per element (an envelope asks for several stations of each)."""
         cache = self.__dict__.setdefault("_element_cache", {})
-        hit = cache.get(e)
-        if hit is None:
-            hit = cache[e] = (self._make_element_data(e), self._phi)
-        data, self._phi = hit
-        return data
+        if e not in cache:
+            cache[e] = self._make_element_data(e)
+        return cache[e]
 
     def _make_element_data(self, e: int):
         model = self.model
@@ -233,27 +230,26 @@ class ForceSet:
         L = float(els.length[e])
         p = {k: np.array([v[e]]) for k, v in els.props.items()}
         lumped = bool(model.spec.elements[e].lumped) if model.spec is not None else False
-        self._phi = (0.0, 0.0)
         if els.kind[e] == "beam":
-            self._phi = _shear_parameters(p, L, bool(els.timoshenko[e]))
+            phi = _shear_parameters(p, L, bool(els.timoshenko[e]))
             orient = np.array([lam[1]])
             Kg, Mg, _, _ = el.beam_matrices(xyz[[n1]], xyz[[n2]], orient, p["E"], p["G"], p["A"],
                                             p["Iy"], p["Iz"], p["J"], p["Ay"], p["Az"], p["m"],
                                             p["im"], np.array([bool(els.timoshenko[e])]),
                                             np.array([lumped]))
-            return dofs, lam, L, xyz[n1], Kg[0], Mg[0], lumped
-        return dofs, lam, L, xyz[n1], None, None, lumped
+            return dofs, lam, L, xyz[n1], Kg[0], Mg[0], lumped, phi
+        return dofs, lam, L, xyz[n1], None, None, lumped, (0.0, 0.0)
 
     def add_section(self, name: str, e: int, xi: float, components, label: str) -> list[int]:
         """Section forces of beam ``e`` at ξ = ``xi`` (0 at its first node, 1 at its second)."""
-        dofs, lam, L, X1, Kg, Mg, lumped = self._element_data(e)
+        dofs, lam, L, X1, Kg, Mg, lumped, phi = self._element_data(e)
         els = self.model.elements
         xs = xi * L
         Xs = X1 + xs * lam[0]
         lam6 = _block(lam, 2)
         A = lam6 @ _transport(X1, Xs)                    # global node-1 vector → local face
         D = np.zeros((6, 12)) if lumped else _inertia_to_station(
-            xs, L, float(els.props["m"][e]), float(els.props["im"][e]), self._phi) @ _block(lam, 4)
+            xs, L, float(els.props["m"][e]), float(els.props["im"][e]), phi) @ _block(lam, 4)
         out = []
         for comp in components:
             i, sgn = section_sign(comp)
@@ -270,8 +266,8 @@ class ForceSet:
 
     def add_deflection(self, name: str, e: int, xi: float, components, label: str) -> list[int]:
         """Displacement (global ux, uy, uz) of the axis of beam ``e`` at ξ = ``xi``."""
-        dofs, lam, L, _, _, _, _ = self._element_data(e)
-        field_ = lam.T @ _interpolation(xi, L, *self._phi)[0:3] @ _block(lam, 4)   # (3, 12) global
+        dofs, lam, L, _, _, _, _, phi = self._element_data(e)
+        field_ = lam.T @ _interpolation(xi, L, *phi)[0:3] @ _block(lam, 4)   # (3, 12) global
         out = []
         for comp in components:
             row = field_[DEFLECTION_COMPONENTS.index(comp)]
@@ -368,7 +364,7 @@ class ForceSet:
     def _unrestrained_map(self):
         cached = getattr(self, "_T_all", None)
         if cached is None:
-            spec, model = self.spec_model()
+            spec, model = self.model.spec, self.model
             n = model.n_nodes
             links = [(model.node_index(m), model.node_index(s)) for m, s, _ in spec.rigid_links]
             root, _ = resolve_masters(n, links)
@@ -381,10 +377,6 @@ class ForceSet:
 
     def _unrestrained_col(self, row: int, d: int) -> int:
         return int(self._col_of[6 * row + d])
-
-    def spec_model(self):
-        """(spec, model) of an element model."""
-        return self.model.spec, self.model
 
     # -- operators -------------------------------------------------------------------------------
     def finish(self) -> None:
