@@ -2170,9 +2170,6 @@ def _r3_reactions_members_links():
         case(f"r3-{id}", "scenario", cls, FSIM, fsc(**changes), names=names)
     # 10⁶ ids in one member entry: the same cable a million times (and 10⁵, which the YAML reader
     # reads in a few seconds: the 10⁶ take it about 45 s of the 60)
-    case("r3-size-members-elements-1e6-copies", "scenario", "size", FSIM,
-         sub(FSC, "{name: stay1, element: stay}",
-             "{name: stay1, elements: [" + ", ".join(["stay"] * 1_000_000) + "]}"), names=F)
     case("r3-size-members-elements-1e5-copies", "scenario", "size", FSIM,
          sub(FSC, "{name: stay1, element: stay}",
              "{name: stay1, elements: [" + ", ".join(["stay"] * 100_000) + "]}"), names=F)
