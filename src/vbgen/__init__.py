@@ -5,6 +5,7 @@ templates render Numba kernels; a small runtime couples them with a sparse finit
 bridge, road roughness and Wilson-θ time stepping.
 """
 
+#: The one source of the version: pyproject.toml reads it (``dynamic = ["version"]``).
 __version__ = "0.1.0"
 
 

@@ -26,20 +26,57 @@ from .errors import InputError, VbgenError
 #: At most this many problems are printed (then their count).
 MAX_PRINTED_PROBLEMS = 200
 
-#: Sub-commands in the order ``vbgen --help`` lists them.
-COMMANDS = ("compile", "modes", "roughness", "simulate", "influence", "verify", "sweep", "casestudy")
+#: Sub-commands in the order ``vbgen --help`` lists them. A name with '-' lives in the module
+#: with '_' (``export-vtk`` in ``vbgen.commands.export_vtk``).
+COMMANDS = ("examples", "compile", "simulate", "rerun", "sweep", "casestudy", "modes",
+            "influence", "roughness", "export-vtk", "verify")
+
+#: The top of ``vbgen --help``: what the tool does, for a user (the module docstring above is
+#: for developers).
+DESCRIPTION = """\
+vbgen simulates vehicles crossing bridges: a vehicle described in YAML is derived symbolically
+and compiled to fast code, then run over a finite-element bridge on a rough road; the response
+(deflections, section forces, contact forces, accelerations, impact factors) is written to a
+folder. Start with `vbgen examples DIR` and run a copied scenario with `vbgen simulate`."""
+
+#: The bottom of ``vbgen --help``: exit status of every command, and where to read more.
+EPILOG = """\
+Run `vbgen COMMAND --help` for a command's options. Every command that writes a folder takes
+it as -o/--outdir OUTDIR.
+
+exit status:
+  0    success
+  1    the command ran but a result is not good: a check found drift (compile --check: a
+       generated module is stale; compile: a generated module failed its self-check; rerun:
+       the new results differ from the folder's), a verification case is outside its
+       tolerance (verify), or a run stopped early or failed (simulate, rerun, sweep,
+       casestudy; what was computed is written, marked incomplete)
+  2    bad input: every problem is printed with its file, line, key and a fix, and nothing
+       is written
+  130  interrupted (Ctrl-C or SIGTERM): the results so far are kept and marked incomplete;
+       sweep and casestudy resume where they stopped when run again
+
+documentation: README.md and the docs/ folder of the vbgen repository (scenario format:
+docs/scenario-format.md; vehicles: docs/vehicle-format.md; bridges: docs/bridge-format.md)."""
+
+
+def _formatter(prog: str) -> argparse.HelpFormatter:
+    """Descriptions and the epilog as written (their lists and line breaks kept); room for the
+    longest command name before its help."""
+    return argparse.RawDescriptionHelpFormatter(prog, max_help_position=20)
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every available sub-command."""
-    parser = argparse.ArgumentParser(prog="vbgen", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="vbgen", description=DESCRIPTION, epilog=EPILOG,
+                                     formatter_class=_formatter)
     parser.add_argument("--version", action="version", version=f"vbgen {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", title="commands")
     for name in COMMANDS:
         try:
-            module = importlib.import_module(f"vbgen.commands.{name}")
+            module = importlib.import_module(f"vbgen.commands.{name.replace('-', '_')}")
         except ModuleNotFoundError as exc:
-            if exc.name == f"vbgen.commands.{name}":
+            if exc.name == f"vbgen.commands.{name.replace('-', '_')}":
                 continue  # command not built yet
             raise
         doc = (module.__doc__ or name).strip().splitlines()[0]

@@ -126,7 +126,7 @@ def test_rayleigh_from_python_refuses_the_same(kwargs):
 def test_cli_exits_2_naming_the_damping_block(tmp_path, capsys):
     path = with_damping(tmp_path, "damping: {modes: [1, 500], ratio: 0.02}")
     out = tmp_path / "out"
-    assert main(["modes", str(path), "--export", str(out)]) == 2
+    assert main(["modes", str(path), "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert f"b.yaml:{LINE}: [damping.modes]" in err and "119 free DOFs" in err and "Traceback" not in err
     assert not out.exists()

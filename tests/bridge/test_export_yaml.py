@@ -71,13 +71,13 @@ def test_hostile_source_file_name_stays_in_the_comment(model, tmp_path, source):
 
 @pytest.mark.parametrize("yaml_name", ['"x\\ndamping: {alpha: 1.0e6, beta: 0.0}"', "'a: b'", "'123'", "null-ish"])
 def test_cli_export_of_a_hostile_name_round_trips(tmp_path, capsys, yaml_name):
-    """The name as a user writes it in the bridge file, through ``vbgen modes --export``."""
+    """The name as a user writes it in the bridge file, through ``vbgen modes -o``."""
     text = (EXAMPLES / "ss_beam_2d" / "bridge.yaml").read_text()
     text = text.replace("name: ss_beam_2d", f"name: {yaml_name}", 1)
     assert f"name: {yaml_name}" in text
     (tmp_path / "b.yaml").write_text(text)
     src = load_bridge(tmp_path / "b.yaml")
-    assert main(["modes", str(tmp_path / "b.yaml"), "-n", "2", "--export", str(tmp_path / "out")]) == 0
+    assert main(["modes", str(tmp_path / "b.yaml"), "-n", "2", "-o", str(tmp_path / "out")]) == 0
     m2 = load_bridge(tmp_path / "out" / "bridge.yaml")
     assert m2.name == src.name + "-export"
     assert m2.rayleigh_coefficients == src.rayleigh_coefficients

@@ -409,7 +409,7 @@ def test_cli_exits_2_without_traceback_and_writes_nothing(model_dir, tmp_path, c
     else:
         put(model_dir, "dofs.csv", (model_dir / "dofs.csv").read_bytes() + b"\xff\xfe\n")
     out = tmp_path / "out"
-    assert main(["modes", str(model_dir / "bridge.yaml"), "-n", "3", "--export", str(out)]) == 2
+    assert main(["modes", str(model_dir / "bridge.yaml"), "-n", "3", "-o", str(out)]) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and ("K.mtx" in err or "dofs.csv" in err) and "Fix:" in err
     assert not out.exists()

@@ -98,7 +98,7 @@ def test_the_complete_example_of_the_format_page_loads(tmp_path):
 
 def test_cli_export_writes_a_readable_model(tmp_path, capsys):
     out = tmp_path / "exp"
-    assert main(["modes", str(EXAMPLES / "ss_beam_2d" / "bridge.yaml"), "-n", "3", "--export", str(out)]) == 0
+    assert main(["modes", str(EXAMPLES / "ss_beam_2d" / "bridge.yaml"), "-n", "3", "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "first vertical mode 1" in text and "exported" in text
     assert main(["modes", str(out / "bridge.yaml"), "-n", "3"]) == 0

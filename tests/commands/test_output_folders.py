@@ -79,8 +79,8 @@ COMMANDS = {
                  [("vbgen.study.simulate", "simulate"), ("vbgen.study.scenario", "load_scenario")]),
     "roughness": (lambda o: ["roughness", "--class", "A", "--length", "64", "--points", "256",
                              "-o", o], [("vbgen.road.roughness", "build_profile")]),
-    "modes --export": (lambda o: ["modes", str(BRIDGE), "-n", "2", "--export", o],
-                       [("vbgen.bridge.build", "load_bridge")]),
+    "modes": (lambda o: ["modes", str(BRIDGE), "-n", "2", "-o", o],
+              [("vbgen.bridge.build", "load_bridge")]),
     "sweep": (lambda o: ["sweep", str(SWEEP), "-o", o],
               [("vbgen.study.sweep", "load_sweep"), ("vbgen.study.sweep", "run_sweep")]),
     "casestudy": (lambda o: ["casestudy", str(ROOT / "examples" / "ting_kau" / "study.yaml"),
@@ -103,8 +103,7 @@ def test_a_bad_output_place_is_refused_before_computing(command, place, tmp_path
     assert main(argv(text)) == 2
     err = capsys.readouterr().err
     assert "Traceback" not in err and "Fix:" in err
-    option = "--export" if command == "modes --export" else "-o"
-    assert f"[{option}]" in err
+    assert "[-o]" in err
     assert (text.strip()[:40] in err) if text.strip() else "empty" in err
     assert (tmp_path / "a_file").read_text() == "mine\n"          # the file is untouched
     assert stray(tmp_path) == []

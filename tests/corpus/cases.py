@@ -595,10 +595,10 @@ def _places():
     for cmd, argv in [("simulate", ("simulate", "scenario.yaml", "--no-progress", "-o")),
                       ("roughness", ("roughness", "road.yaml", "-o"))]:
         case(f"{cmd}-o-working-folder", "cli", "places", argv + (".",), names=("-o", "--output", "--outdir"))
-    ex = ("modes", "bridge.yaml", "-n", "3", "--export")
-    case("modes-export-empty", "cli", "places", ex + ("",), names=("--export",))
-    case("modes-export-existing-file", "cli", "places", ex + (TAKEN,), names=(TAKEN, "--export"))
-    case("modes-export-under-a-file", "cli", "places", ex + (under,), names=(TAKEN, "--export"))
+    ex = ("modes", "bridge.yaml", "-n", "3", "-o")
+    case("modes-export-empty", "cli", "places", ex + ("",), names=("-o",))
+    case("modes-export-existing-file", "cli", "places", ex + (TAKEN,), names=(TAKEN, "-o"))
+    case("modes-export-under-a-file", "cli", "places", ex + (under,), names=(TAKEN, "-o"))
 
 
 # ==========================================================================================
@@ -1695,20 +1695,20 @@ def _r2_places():
          names=("-o", "--output"))
     case("r2-roughness-o-parent-folder", "cli", "places", ("roughness", "road.yaml", "-o", ".."),
          names=("-o", "--output"))
-    ex = ("modes", "bridge.yaml", "-n", "3", "--export")
-    case("r2-modes-export-working-folder", "cli", "places", ex + (".",), names=("--export",))
+    ex = ("modes", "bridge.yaml", "-n", "3", "-o")
+    case("r2-modes-export-working-folder", "cli", "places", ex + (".",), names=("-o",))
     case("r2-modes-export-working-folder-overwrite", "cli", "places", ex + (".", "--overwrite"),
-         names=("--export",))
+         names=("-o",))
     case("r2-modes-export-input-file-overwrite", "cli", "places", ex + ("bridge.yaml", "--overwrite"),
-         names=("--export", "bridge.yaml"))
-    case("r2-modes-export-name-too-long", "cli", "places", ex + (long,), names=("--export",))
+         names=("-o", "bridge.yaml"))
+    case("r2-modes-export-name-too-long", "cli", "places", ex + (long,), names=("-o",))
     case("r2-modes-export-unwritable", "cli", "places", ex + ("/proc/vbgen_r2/out",),
-         names=("--export", "/proc"))
+         names=("-o", "/proc"))
     case("r2-modes-export-taken-trailing-slash", "cli", "places", ex + (f"{TAKEN}/",),
-         names=(TAKEN, "--export"))
+         names=(TAKEN, "-o"))
     case("r2-modes-export-mtx-over-its-own-input", "cli", "places",
-         ("modes", "mtx/bridge.yaml", "-n", "3", "--export", "mtx", "--overwrite"),
-         names=("--export", "mtx"))
+         ("modes", "mtx/bridge.yaml", "-n", "3", "-o", "mtx", "--overwrite"),
+         names=("-o", "mtx"))
     cp = ("compile", "sprung_mass.yaml", "-o")
     case("r2-compile-o-name-too-long", "cli", "places", cp + (long,), names=("-o", "--output"))
     case("r2-compile-o-unwritable", "cli", "places", cp + ("/proc/vbgen_r2/gen",), names=("-o", "--output", "/proc"))

@@ -1,9 +1,10 @@
 """Run the paper's case study (Guo & Xu 2001, section 4): Table 2, Figures 4-9, impact factors.
 
-    vbgen casestudy [STUDY.yaml] -o OUTDIR [--solver fast|reference] [--quiet]
+    vbgen casestudy [STUDY.yaml] -o/--outdir OUTDIR [--solver fast|reference] [--quiet]
 
 STUDY.yaml is a sweep file (docs/sweeps.md) over a scenario in the format of ``vbgen simulate``
-(docs/scenario-format.md; default: the shipped examples/ting_kau/study.yaml). OUTDIR then holds
+(docs/scenario-format.md; default: the shipped examples/ting_kau/study.yaml, which
+`vbgen examples DIR` copies out for editing). OUTDIR then holds
 the runs (OUTDIR/runs/<id>/), figure4_road_profile.png ... figure9_tractor_vertical.png,
 table2.csv, table2.md, impact_factors.csv and summary.json; an interrupted study resumes where
 it stopped. docs/case_study.md explains the setting and the comparison with the paper.
@@ -18,10 +19,9 @@ checked as a sweep checks them (docs/sweeps.md, "Checks before the runs").
 Exit status: 0 every run complete; 1 some run stopped early; 2 bad input; 130 interrupted
 (Ctrl-C or SIGTERM): the runs done so far are kept, the one interrupted is stored with its
 results so far (marked incomplete) and run again by the next call, which resumes the study.
-
-This module parses the arguments and prints; the study itself (reading it, the runs, the
-tables and figures) is :mod:`vbgen.study.casestudy`.
 """
+# This module parses the arguments and prints; the study itself (reading it, the runs, the
+# tables and figures) is vbgen.study.casestudy.
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def add_arguments(parser) -> None:
     """Arguments of ``vbgen casestudy``."""
     parser.add_argument("study", nargs="?", default=None,
                         help="study (sweep) file; default: the shipped examples/ting_kau/study.yaml")
-    parser.add_argument("-o", "--output", required=True, metavar="OUTDIR",
+    parser.add_argument("-o", "--outdir", required=True, metavar="OUTDIR",
                         help="folder for the runs, tables and figures (created)")
     parser.add_argument("--solver", choices=("fast", "reference"), default=None,
                         help="linear solver of every run (default: the scenario's, else fast)")
@@ -44,13 +44,11 @@ def add_arguments(parser) -> None:
 
 
 def default_study() -> Path:
-    """The shipped study file (examples/ting_kau/study.yaml of the source tree)."""
-    here = Path(__file__).resolve()
-    for parent in here.parents:
-        cand = parent / "examples" / "ting_kau" / "study.yaml"
-        if cand.is_file():
-            return cand
-    return Path("examples/ting_kau/study.yaml")
+    """The shipped study file, examples/ting_kau/study.yaml, in the installed package or the
+    source tree (:func:`vbgen.paths.find_shipped`; InputError if it is missing)."""
+    from ..paths import find_shipped
+
+    return find_shipped("examples/ting_kau/study.yaml")
 
 
 def run(args) -> int:
@@ -64,7 +62,7 @@ def run(args) -> int:
         problems.append(Problem(str(study), None, "", "no such study file",
                                 "give the path of a study file, e.g. examples/ting_kau/study.yaml"))
     try:   # before the study is read and anything runs
-        check(args.output, "-o", "casestudy", source=study, overwrite=args.overwrite)
+        check(args.outdir, "-o", "casestudy", source=study, overwrite=args.overwrite)
     except InputError as exc:
         problems.extend(exc.problems)
     if problems:
@@ -72,10 +70,10 @@ def run(args) -> int:
     from ..study.casestudy import run_study
 
     say = (lambda msg: None) if args.quiet else (lambda msg: print(msg, file=sys.stderr, flush=True))
-    report = run_study(study, Path(args.output), solver=args.solver, say=say,
+    report = run_study(study, Path(args.outdir), solver=args.solver, say=say,
                        overwrite=args.overwrite)
     print(f"vbgen casestudy: {report['runs_complete']} of {report['runs_total']} runs complete; "
-          f"wall time {report['wall_time_s']:.0f} s; results in {args.output}")
+          f"wall time {report['wall_time_s']:.0f} s; results in {args.outdir}")
     for line in report.get("table2_text", "").splitlines():
         print(line)
     return 0 if report["runs_complete"] == report["runs_total"] else 1

@@ -1,4 +1,6 @@
-"""Compile vehicle files into generated Numba modules (vbgen compile VEHICLE.yaml... [-o DIR] [--check]).
+"""Compile vehicle files into generated Numba modules, or check that those are current.
+
+    vbgen compile VEHICLE.yaml... [-o/--outdir DIR] [--check] [--allow-tensile]
 
 For each vehicle: prints its DOFs, contacts and parameters, the undamped natural frequencies
 on rigid ground, the static contact forces and the time of each compiler stage, and writes
@@ -27,7 +29,7 @@ from pathlib import Path
 def add_arguments(parser) -> None:
     """Arguments of ``vbgen compile``."""
     parser.add_argument("vehicles", nargs="+", metavar="VEHICLE.yaml", help="vehicle files")
-    parser.add_argument("-o", "--output", default="generated", metavar="DIR",
+    parser.add_argument("-o", "--outdir", default="generated", metavar="DIR",
                         help="folder of the generated modules (default: generated/)")
     parser.add_argument("--check", action="store_true",
                         help="write nothing; exit 1 with a diff if a generated file is stale")
@@ -44,7 +46,7 @@ def run(args) -> int:
     from ..outdir import check_writable
 
     if not args.check:   # before compiling: a DIR that cannot be written is known at once
-        check_writable(args.output, "-o")
+        check_writable(args.outdir, "-o")
     from ..vehicle.compiler import compile_file, write_result
 
     results, problems = [], []
@@ -68,20 +70,20 @@ def run(args) -> int:
     drift = 0
     before: dict[Path, str | None] = {}
     for r in results:
-        target = Path(args.output) / f"{r.blocks.name}.py"
+        target = Path(args.outdir) / f"{r.blocks.name}.py"
         if target.exists() and not target.is_file():
             raise InputError(Problem("command line", None, "-o", f"{target} is not a file "
                                      "(a folder or a device), so the module cannot be written there",
                                      "remove it, or give another -o"))
         before[target] = target.read_text(encoding="utf-8") if target.exists() else None
-        res = write_result(r, args.output, check=args.check)
+        res = write_result(r, args.outdir, check=args.check)
         print(r.summary())
         if res.drift:
             drift += 1
             sys.stdout.write(res.diff)
             print(f"{res.path} is {res.status}; refresh with: {res.refresh}")
         print()
-    if not args.check and not _selfcheck(results, args.output, before):
+    if not args.check and not _selfcheck(results, args.outdir, before):
         return 1
     if args.check:
         print(f"vbgen compile --check: {drift} of {len(results)} generated modules stale or "

@@ -1,6 +1,6 @@
-"""Static influence lines of section forces, reactions, member forces and displacements.
+"""Compute static influence lines of section forces, reactions, member forces, displacements.
 
-vbgen influence BRIDGE.yaml --lane LANE --output SPEC [--output SPEC ...] [-o OUTDIR]
+    vbgen influence BRIDGE.yaml --lane LANE --output SPEC [--output SPEC ...] [-o/--outdir OUTDIR]
 
 The ordinate at s is the output under a unit downward force (1 N) at position s of the lane
 (m, s = 0 at the start of its approach), at --offset m from the lane centre; by reciprocity, one
@@ -61,7 +61,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--offset", type=float, default=0.0, metavar="M",
                         help="lateral position of the load from the lane centre (m, left of "
                              "travel positive; default 0: the lane centre)")
-    parser.add_argument("-o", "--outdir", default=DEFAULT_OUTDIR,
+    parser.add_argument("-o", "--outdir", default=DEFAULT_OUTDIR, metavar="OUTDIR",
                         help=f"output folder (default {DEFAULT_OUTDIR})")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace OUTDIR if it holds an earlier vbgen output")

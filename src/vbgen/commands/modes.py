@@ -1,23 +1,31 @@
-"""Natural modes of a bridge: a table of frequency, period, type and deck energy shares.
+"""Compute a bridge's natural modes: frequency, period, type and deck energy shares.
+
+    vbgen modes BRIDGE.yaml [-n N] [-o/--outdir OUTDIR [--overwrite]]
 
 Reads a bridge YAML file (element model or Matrix Market import), solves the lowest N modes
 (shift-invert Lanczos) and classifies each by the deck's kinetic-energy shares as vertical,
-lateral, torsional or longitudinal. ``--export DIR`` also writes M and K as Matrix Market
+lateral, torsional or longitudinal. ``-o OUTDIR`` also exports M and K as Matrix Market
 files with the DOF map, nodes and deck nodes (and a bridge.yaml that reads them back), as one
-folder written beside DIR and renamed into place; an earlier export there is replaced only with
---overwrite (docs/scenario-format.md, "Output folders").
+folder written beside OUTDIR and renamed into place; an earlier export there is replaced only
+with --overwrite (docs/scenario-format.md, "Output folders"). ``--export OUTDIR``, the older
+spelling of ``-o``, is still accepted.
 """
 
 from __future__ import annotations
+
+import argparse
 
 
 def add_arguments(parser) -> None:
     """Arguments of ``vbgen modes``."""
     parser.add_argument("bridge", help="bridge YAML file")
     parser.add_argument("-n", "--modes", type=int, default=10, help="number of modes (default 10)")
-    parser.add_argument("--export", metavar="DIR", help="write M, K (Matrix Market), DOF map and nodes to DIR")
+    parser.add_argument("-o", "--outdir", metavar="OUTDIR",
+                        help="also export M, K (Matrix Market), the DOF map and nodes to OUTDIR")
+    # the option's name before every command's output folder became -o/--outdir
+    parser.add_argument("--export", dest="outdir", metavar="OUTDIR", help=argparse.SUPPRESS)
     parser.add_argument("--overwrite", action="store_true",
-                        help="replace DIR if it holds an earlier vbgen export")
+                        help="replace OUTDIR if it holds an earlier vbgen export")
 
 
 def run(args) -> int:
@@ -33,9 +41,9 @@ def run(args) -> int:
     if args.modes < 1:
         raise InputError(Problem("command line", None, "-n", f"-n must be at least 1, got {args.modes}",
                                  "give the number of modes, e.g. -n 10"))
-    if args.export is not None:   # before the bridge is built: a bad DIR is known at once
+    if args.outdir is not None:   # before the bridge is built: a bad OUTDIR is known at once
         from ..outdir import check
-        check(args.export, "--export", "modes", source=args.bridge, overwrite=args.overwrite)
+        check(args.outdir, "-o", "modes", source=args.bridge, overwrite=args.overwrite)
     t0 = time.perf_counter()
     model = load_bridge(args.bridge)
     # The lanes are part of the bridge file: check them here too, so a lane that leaves the
@@ -63,9 +71,9 @@ def run(args) -> int:
     a, b = model.rayleigh_coefficients
     if a or b:
         print(f"Rayleigh damping: alpha = {a:.6g} 1/s, beta = {b:.6g} s")
-    if args.export is not None:
+    if args.outdir is not None:
         from ..outdir import write_run
-        paths = write_run(args.export, "modes", lambda folder: export_matrix_market(model, folder),
-                          source=args.bridge, overwrite=args.overwrite, option="--export")
-        print(f"exported {len(paths)} files to {args.export}")
+        paths = write_run(args.outdir, "modes", lambda folder: export_matrix_market(model, folder),
+                          source=args.bridge, overwrite=args.overwrite, option="-o")
+        print(f"exported {len(paths)} files to {args.outdir}")
     return 0

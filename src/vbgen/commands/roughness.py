@@ -1,5 +1,7 @@
 """Generate a road roughness profile and plot its PSD against the target.
 
+    vbgen roughness [ROUGHNESS.yaml] [--class A-H | --psd ...] -o/--outdir OUTDIR
+
 Reads a roughness block from ROUGHNESS.yaml (either the block itself or a file with a top-level
 ``roughness:`` key, see docs/roughness.md), or builds one from options; options given on the
 command line override the file. Writes OUTDIR/roughness.csv (s, left, right in m; or
@@ -22,7 +24,7 @@ import argparse
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Options of ``vbgen roughness``."""
     parser.add_argument("file", nargs="?", help="YAML file with a roughness block")
-    parser.add_argument("-o", "--outdir", required=True,
+    parser.add_argument("-o", "--outdir", required=True, metavar="OUTDIR",
                         help="output folder (new, empty, or an earlier roughness output with "
                              "--overwrite)")
     parser.add_argument("--overwrite", action="store_true",
@@ -184,18 +186,16 @@ def _profile_data(profile, fmt: str) -> tuple[str, str | bytes]:
 
 def _psd_plot(profile) -> bytes:
     """PNG: the Welch PSD of both tracks against the target PSD (log-log), and the profile."""
-    import io
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
     from scipy.signal import welch
 
+    # no pyplot and no matplotlib.use: the caller's backend stays as it was
+    from ..study.plotkit import new_figure, png_bytes
+
     spec = profile.spec
     s, left, right = profile.grid()
-    fig, (ax_psd, ax_prof) = plt.subplots(2, 1, figsize=(8, 8))
+    fig = new_figure(8, 8)
+    ax_psd, ax_prof = fig.subplots(2, 1)
     lo, hi = spec.generated_band()
     fs = spec.points / spec.length
     if not profile.smooth:
@@ -220,11 +220,7 @@ def _psd_plot(profile) -> bytes:
     ax_prof.set_xlabel("s (m)")
     ax_prof.set_ylabel("r (mm)")
     ax_prof.legend()
-    fig.tight_layout()
-    png = io.BytesIO()
-    fig.savefig(png, format="png", dpi=110)
-    plt.close(fig)
-    return png.getvalue()
+    return png_bytes(fig)
 
 
 def _print_summary(profile) -> None:

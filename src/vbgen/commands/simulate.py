@@ -1,4 +1,6 @@
-"""Run a coupled vehicle–bridge simulation: vbgen simulate SCENARIO.yaml -o OUTDIR.
+"""Run a coupled vehicle–bridge simulation of a scenario file and write the response.
+
+    vbgen simulate SCENARIO.yaml -o/--outdir OUTDIR [--solver fast|reference|modal]
 
 Writes OUTDIR/summary.json (maximum of every output with units, impact factors of eq. 37),
 OUTDIR/response.nc (every time history, NetCDF via xarray) and PNG plots. Scenario format:
@@ -23,7 +25,7 @@ import argparse
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``vbgen simulate``."""
     parser.add_argument("scenario", help="scenario YAML file")
-    parser.add_argument("-o", "--output", required=True, metavar="OUTDIR",
+    parser.add_argument("-o", "--outdir", required=True, metavar="OUTDIR",
                         help="folder for summary.json, response.nc and plots")
     parser.add_argument("--solver", choices=("fast", "reference", "modal"), default=None,
                         help="linear solver (default: the scenario's, else fast)")
@@ -40,7 +42,7 @@ def run(args) -> int:
     from ..outdir import check
 
     # before the scenario is read and anything computed: a bad OUTDIR is known at once
-    check(args.output, "-o", "simulate", source=args.scenario, overwrite=args.overwrite)
+    check(args.outdir, "-o", "simulate", source=args.scenario, overwrite=args.overwrite)
     from ..study.simulate import simulate
 
     with warnings.catch_warnings(record=True) as caught:
@@ -49,7 +51,7 @@ def run(args) -> int:
                            progress=False if args.no_progress else None)
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    paths = results.write(args.output, overwrite=args.overwrite, option="-o")
+    paths = results.write(args.outdir, overwrite=args.overwrite, option="-o")
     s = results.summary
     print(f"vbgen simulate: {s['steps']} steps of {s['dt']:.4g} s to t = {s['t_end']:.4g} s "
           f"({s['integrator']['method']}, solver {s['solver']}, {s['timers']['wall']:.1f} s)")

@@ -1,4 +1,6 @@
-"""Run a parameter sweep of scenarios on Dask: vbgen sweep SWEEP.yaml -o OUTDIR.
+"""Run a parameter sweep of scenarios in parallel (Dask) and tabulate the runs.
+
+    vbgen sweep SWEEP.yaml -o/--outdir OUTDIR [--workers N | --scheduler ADDRESS]
 
 The sweep file names a base scenario and the axes to vary (any scenario field by its path,
 seeds, speeds, vehicle parameters); every combination is one run. Runs go to a local cluster

@@ -1,4 +1,6 @@
-"""Run the shipped verification cases and print an error table: vbgen verify [CASE...].
+"""Check vbgen against closed-form and independent solutions; print the error table.
+
+    vbgen verify [CASE...]       (default: every case; e.g. vbgen verify fryba quarter_car)
 
 Cases (src/vbgen/verify/cases.py): fryba, fryba_damped (moving force vs Frýba's series),
 yang_yau (sprung mass vs a modal solution), quarter_car (rigid sinusoidal road vs the analytic
