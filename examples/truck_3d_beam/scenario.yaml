@@ -32,3 +32,7 @@ outputs:
   body_points:
     - {name: driver_seat, vehicle: truck1, body: tractor, at: [0.8, 0.5, 1.9]}
   contact_forces: true
+# ISO 2631-1 ride comfort at the same seat, along x, y and z (docs/comfort.md): weighted RMS,
+# VDV, MTVV, crest factor, a_v and the Annex C comfort words in summary.json and response.nc
+comfort:
+  - {name: driver_seat, vehicle: truck1, body: tractor, at: [0.8, 0.5, 1.9]}

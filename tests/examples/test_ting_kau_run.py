@@ -156,10 +156,12 @@ def _check_static_at(res, d, k):
         dy = model.nodes.xyz[rn, 1] - model.nodes.xyz[rs, 1]
         assert float(st.sel(output=f"{p}.uz")) == pytest.approx(wn, rel=1e-8, abs=1e-12)
         assert float(st.sel(output=f"{p}.uz_south")) == pytest.approx(ws, rel=1e-8, abs=1e-12)
-        assert float(st.sel(output=f"{p}.section_rotation")) == pytest.approx((wn - ws) / dy,
-                                                                              rel=1e-8, abs=1e-14)
-        assert float(st.sel(output=f"{p}.rx")) == pytest.approx(u_full[6 * rn + 3], rel=1e-8,
-                                                                abs=1e-14)
+        # the rotations (rad) are kept apart, over rotation_output (docs/netcdf.md)
+        sr = res.dataset["static_rotation"].isel(time=k)
+        assert float(sr.sel(rotation_output=f"{p}.section_rotation")) == pytest.approx(
+            (wn - ws) / dy, rel=1e-8, abs=1e-14)
+        assert float(sr.sel(rotation_output=f"{p}.rx")) == pytest.approx(
+            u_full[6 * rn + 3], rel=1e-8, abs=1e-14)
 
 
 def test_vehicle_on_smooth_ground_weighs_table1_and_bridge_stays_at_rest():
@@ -175,6 +177,8 @@ def test_vehicle_on_smooth_ground_weighs_table1_and_bridge_stays_at_rest():
     assert np.allclose(total, TABLE1_WEIGHT, rtol=1e-9)
     assert np.all(res.dataset["bridge_displacement"].values == 0.0)
     assert np.all(res.dataset["static_displacement"].values == 0.0)
+    assert np.all(res.dataset["bridge_rotation"].values == 0.0)
+    assert np.all(res.dataset["static_rotation"].values == 0.0)
     assert res.summary["complete"] and res.summary["steps"] == 50
     # the paper's dt is coarse for the vehicle (its highest mode, 23.5 Hz): the run says so
     assert any("exceeds the accuracy limit" in w for w in res.summary["warnings"])
@@ -222,8 +226,11 @@ def _check_force_tables(out, summ, stored):
     import xarray as xr
 
     run_id = summ["runs"][0]["run_id"]
+    from vbgen.study.provenance import without_run
+
     with xr.open_dataset(out / "runs" / run_id / "response.nc", engine="h5netcdf") as ds:
-        ds = ds.load()
+        ds = without_run(ds.load())     # a sweep run's file has a length-1 run dimension
+    assert ds.attrs["Conventions"].startswith("CF-")
     rows = list(csv.DictReader((out / "forces.csv").open()))
     assert [r["key"] for r in rows] == list(cs.FORCE_ROWS)
     for r in rows:

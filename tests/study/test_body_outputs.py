@@ -27,6 +27,7 @@ import pytest
 import vbgen
 from vbgen.errors import InputError
 from vbgen.coupled.coupling import MatrixVehicle, elimination
+from vbgen.study.netcdf import dof_history
 from vbgen.study.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -81,19 +82,27 @@ def truck_run():
     return quiet(vbgen.simulate, truck_scenario(outputs), base_dir=TRUCK, progress=False)
 
 
-def _dof(ds, var, name):
-    return ds[var].sel(vehicle_dof=f"truck1/{name}").values
+def _dof(ds, var, name, vehicle="truck1"):
+    """One DOF's history from ``var`` (vehicle_displacement, ...) or, for a rotation, from
+    its rotational companion (vehicle_rotation, ...; docs/netcdf.md)."""
+    return dof_history(ds, var.split("_", 1)[1], f"{vehicle}/{name}")
 
 
 def test_eliminated_pitch_equals_the_pivot_relation(truck_run):
     ds = truck_run.dataset
-    labels = [str(v) for v in ds["vehicle_dof"].values]
-    kinds = dict(zip(labels, (str(k) for k in ds["vehicle_dof_kind"].values)))
+    tr = [str(v) for v in ds["vehicle_dof"].values]
+    rot = [str(v) for v in ds["vehicle_rotation_dof"].values]
+    kinds = dict(zip(tr + rot, (str(k) for k in np.concatenate(
+        [ds["vehicle_dof_kind"].values, ds["vehicle_rotation_dof_kind"].values]))))
     assert kinds["truck1/trailer1.pitch"] == kinds["truck1/trailer2.pitch"] == "constrained"
     assert kinds["truck1/tractor.pitch"] == "independent"
-    assert len(labels) == 19            # 17 independent + the 2 pitches the pivots eliminate
+    assert len(tr + rot) == 19          # 17 independent + the 2 pitches the pivots eliminate
     import vbgen_generated.tractor_trailer as tt
-    assert labels[:17] == [f"truck1/{d}" for d in tt.DOF_NAMES]   # recorded DOFs come first
+    # recorded DOFs come first, then the eliminated ones; translations and rotations apart
+    full = [f"truck1/{d}" for d in tt.DOF_NAMES] + ["truck1/trailer1.pitch",
+                                                     "truck1/trailer2.pitch"]
+    assert tr == [d for d in full if d.split(".")[-1] not in ("roll", "pitch", "yaw")]
+    assert rot == [d for d in full if d.split(".")[-1] in ("roll", "pitch", "yaw")]
     for var in ("vehicle_displacement", "vehicle_velocity", "vehicle_acceleration"):
         zt, tt = _dof(ds, var, "tractor.z"), _dof(ds, var, "tractor.pitch")
         z1, z2 = _dof(ds, var, "trailer1.z"), _dof(ds, var, "trailer2.z")
@@ -163,7 +172,7 @@ def test_results_with_body_outputs_write_and_read_back(truck_run, tmp_path):
     truck_run.write(tmp_path)
     with xr.open_dataset(tmp_path / "response.nc", engine="h5netcdf") as back:
         np.testing.assert_array_equal(back["body_cg"].values, truck_run.dataset["body_cg"].values)
-        assert "truck1/trailer1.pitch" in [str(v) for v in back["vehicle_dof"].values]
+        assert "truck1/trailer1.pitch" in [str(v) for v in back["vehicle_rotation_dof"].values]
 
 
 # -- the generated module's new entries -------------------------------------------------------
@@ -276,13 +285,13 @@ def test_point_on_a_body_whose_dofs_are_all_eliminated(cab_module):
                            "at": [1.5, 0, 1.6]}]}}
     res = quiet(vbgen.simulate, sc, base_dir=SM, progress=False)
     ds = res.dataset
-    zb = ds["vehicle_displacement"].sel(vehicle_dof="car/body.z").values
-    tb = ds["vehicle_displacement"].sel(vehicle_dof="car/body.pitch").values
+    zb = _dof(ds, "vehicle_displacement", "body.z", "car")
+    tb = _dof(ds, "vehicle_displacement", "body.pitch", "car")
     assert np.max(np.abs(tb)) > 0
     # the cab moves with the body: its CG by z_b − xc·θ_b, its pitch is the body's
-    np.testing.assert_allclose(ds["vehicle_displacement"].sel(vehicle_dof="car/cab.z").values,
+    np.testing.assert_allclose(_dof(ds, "vehicle_displacement", "cab.z", "car"),
                                zb - xc * tb, rtol=0, atol=1e-12 * np.max(np.abs(zb)))
-    np.testing.assert_allclose(ds["vehicle_displacement"].sel(vehicle_dof="car/cab.pitch").values,
+    np.testing.assert_allclose(_dof(ds, "vehicle_displacement", "cab.pitch", "car"),
                                tb, rtol=0, atol=1e-12 * np.max(np.abs(tb)))
     hand = zb - 1.5 * tb
     scale = np.max(np.abs(hand))

@@ -390,7 +390,10 @@ axes:
         f = ref.dataset["contact_force"].values[:, 0]
         assert row["contact_min.car/wheel"] == f.min()
         with xr.open_dataset(out / "runs" / row["run_id"] / "response.nc") as ds:
-            np.testing.assert_array_equal(ds["midspan"].values, ref.dataset["midspan"].values)
+            # a length-1 run dimension labelled by the run id (docs/provenance.md)
+            np.testing.assert_array_equal(ds["midspan"].sel(run=row["run_id"]).values,
+                                          ref.dataset["midspan"].values)
+            assert float(ds["speed"].sel(run=row["run_id"])) == row["speed"]
     stats = json.loads((out / "statistics.json").read_text())
     daf = np.array([1 + r.summary["impact_factors"]["midspan"] for r in direct.values()])
     got = stats["daf"]["midspan"]

@@ -38,6 +38,7 @@ import pytest
 from ruamel.yaml import YAML
 
 import vbgen
+from vbgen.study.netcdf import dof_history, dof_table
 
 ROOT = Path(__file__).resolve().parents[2]
 VEHICLES = sorted((ROOT / "vehicles").glob("*.yaml"))
@@ -173,6 +174,8 @@ def test_library_scenario_runs_and_is_sane(path):
     for var in ("bridge_displacement", "bridge_static_displacement", "vehicle_displacement",
                 "vehicle_acceleration", "contact_force"):
         assert np.all(np.isfinite(ds[var].values)), var
+    for var in ("vehicle_rotation", "vehicle_angular_acceleration"):    # a vehicle with rotations
+        assert var not in ds or np.all(np.isfinite(ds[var].values)), var
 
     # --- static companion against beam theory ---------------------------------------------
     bridge = read_yaml(scenario.parent / sc["bridge"])
@@ -198,7 +201,7 @@ def test_library_scenario_runs_and_is_sane(path):
     assert TYRE_RANGE[0] < ratio.min() and ratio.max() < TYRE_RANGE[1], (ratio.min(), ratio.max())
     # it starts in (quasi-)static equilibrium on the rough road: the tyre forces carry the weight
     assert F[0].sum() == pytest.approx(weight, rel=START_RTOL)
-    q = ds["vehicle_displacement"].values
+    q = dof_table(ds, "displacement")[1]            # translations (m) and rotations (rad)
     assert np.abs(q).max() < MAX_VEHICLE_DISPLACEMENT
 
 
@@ -228,7 +231,8 @@ def test_seat_follows_its_cushion_and_gives_comfort_outputs():
     t = ds["time"].values
 
     def dof(var, name):
-        return ds[var].sel(vehicle_dof=f"car/{name}").values
+        # a rotation is in the rotational companion of var (vehicle_rotation, ...)
+        return dof_history(ds, var.split("_", 1)[1], f"car/{name}")
 
     floor = {var: dof(var, "body.z") + ys * dof(var, "body.roll") - xs * dof(var, "body.pitch")
              for var in ("vehicle_displacement", "vehicle_velocity")}

@@ -118,6 +118,29 @@ class BridgeModel:
         # so a problem found in K later (a mechanism, an indefinite K) names K's file
         self.matrix_files = dict(matrix_files) if matrix_files else None
 
+    # -- notebook views ---------------------------------------------------------------------
+    def _facts(self) -> list[tuple[str, str]]:
+        """(label, value) pairs of :meth:`__repr__` and :meth:`_repr_html_`."""
+        kinds, counts = np.unique(np.asarray(self.elements.kind, dtype=str), return_counts=True)
+        elements = (f"{len(self.elements)} (" + ", ".join(f"{n} {k}" for k, n in zip(kinds, counts))
+                    + ")") if len(self.elements) else "none (matrices imported)"
+        a, b = self.rayleigh_coefficients
+        return [("file", str(self.file)), ("dimension", f"{self.dimension}D"),
+                ("nodes", str(self.n_nodes)), ("elements", elements),
+                ("free DOFs", str(self.ndof)), ("deck nodes", str(len(self.deck_nodes))),
+                ("Rayleigh damping", f"alpha = {a:.4g} 1/s, beta = {b:.4g} s")]
+
+    def __repr__(self) -> str:
+        f = dict(self._facts())
+        return (f"BridgeModel({self.name!r}, {f['dimension']}, {f['nodes']} nodes, "
+                f"{len(self.elements)} elements, {f['free DOFs']} free DOFs, file {f['file']!r})")
+
+    def _repr_html_(self) -> str:
+        import html
+        rows = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td>{html.escape(v)}</td></tr>" for k, v in self._facts())
+        return f"<div><b>BridgeModel</b> {html.escape(str(self.name))}<table>{rows}</table></div>"
+
     # -- indexing -------------------------------------------------------------------------
     @property
     def ndof(self) -> int:

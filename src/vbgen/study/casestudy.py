@@ -249,6 +249,10 @@ def run_scenario(data: dict, base_dir: str | Path, *, file: str = "<scenario>",
                "min_contact_force_N": float(np.nanmin(cf)) if base.contact_forces and cf.size else None,
                "forces": {"rows": force_rows, "stays": stays},
                "timings": timings}
+    if "provenance" in s:     # simulate's, the run function a rerun calls named (provenance.md)
+        from .provenance import set_attrs
+        summary["provenance"] = {**s["provenance"], "run_function": "vbgen.study.casestudy:case_run"}
+        set_attrs(ds, summary["provenance"])
     return CaseResults(summary, ds, timings)
 
 
@@ -291,20 +295,20 @@ class _Histories:
 def _case_histories(src, base: StudyBase) -> _Histories:
     """The columns of ``vbgen simulate``'s dataset the case study uses, by
     :data:`_POINT_OUTPUTS` (``load_scenario`` made every one of them)."""
-    have = [str(x) for x in src["bridge_output"].values]
+    from .netcdf import dof_table
+
+    # the translations and the rotations side by side (vbgen.simulate keeps them apart)
+    have, bd = dof_table(src, "displacement", bridge=True)
+    ba, bs = (dof_table(src, q, bridge=True)[1] for q in ("acceleration", "static"))
+    vdofs, vd = dof_table(src, "displacement")
     names, cols = [], []
     for p, _, _ in base.points:
         for comp, suffix in _POINT_OUTPUTS:
             names.append(f"{p}.{comp}")
             cols.append(have.index(f"{p}{suffix}"))
     return _Histories(
-        np.asarray(src["time"].values), names,
-        np.asarray(src["bridge_displacement"].values)[:, cols],
-        np.asarray(src["bridge_acceleration"].values)[:, cols],
-        np.asarray(src["bridge_static_displacement"].values)[:, cols],
-        [str(x) for x in src["vehicle_dof"].values],
-        np.asarray(src["vehicle_displacement"].values),
-        np.asarray(src["vehicle_acceleration"].values),
+        np.asarray(src["time"].values), names, bd[:, cols], ba[:, cols], bs[:, cols],
+        vdofs, vd, dof_table(src, "acceleration")[1],
         [str(x) for x in src["contact"].values],
         np.asarray(src["contact_force"].values))
 
@@ -315,42 +319,60 @@ def _case_dataset(h: _Histories, base: StudyBase, forces: _Forces | None = None)
     ``force_output``, docs/section-forces.md)."""
     import xarray as xr
 
-    ds = xr.Dataset(coords={"time": h.time, "output": h.names, "vehicle_dof": h.vehicle_dofs,
-                            "contact": h.contacts})
-    ds["bridge_displacement"] = (("time", "output"), h.displacement)
-    ds["bridge_acceleration"] = (("time", "output"), h.acceleration)
-    ds["static_displacement"] = (("time", "output"), h.static)
-    ds["vehicle_displacement"] = (("time", "vehicle_dof"), h.vehicle_displacement)
-    ds["vehicle_acceleration"] = (("time", "vehicle_dof"), h.vehicle_acceleration)
+    from .netcdf import RATE_UNITS, cf_finish, is_rotation_dof
+
+    ds = xr.Dataset(coords={"time": ("time", h.time, {"units": "s"}), "contact": h.contacts})
+    # one unit per variable (CF): translations over output and vehicle_dof, rotations over
+    # rotation_output and vehicle_rotation_dof (docs/netcdf.md)
+    brot = [nm.split(".", 1)[-1] in _ROTATION_COMPONENTS for nm in h.names]
+    vrot = [is_rotation_dof(d) for d in h.vehicle_dofs]
+    groups = (
+        (brot, h.names, "output", "rotation_output",
+         (h.displacement, h.acceleration, h.static),
+         (("bridge_displacement", "bridge_acceleration", "static_displacement"),
+          ("bridge_rotation", "bridge_angular_acceleration", "static_rotation"))),
+        (vrot, h.vehicle_dofs, "vehicle_dof", "vehicle_rotation_dof",
+         (h.vehicle_displacement, h.vehicle_acceleration),
+         (("vehicle_displacement", "vehicle_acceleration"),
+          ("vehicle_rotation", "vehicle_angular_acceleration"))))
+    for rot, labels, dim, rdim, arrays, names in groups:
+        for is_rot, d, var_names, unit in ((False, dim, names[0], "m"),
+                                           (True, rdim, names[1], "rad")):
+            cols = [i for i, r in enumerate(rot) if r == is_rot]
+            if is_rot and not cols:
+                continue
+            ds.coords[d] = (d, [labels[i] for i in cols])
+            units = (unit, RATE_UNITS[unit][2], unit)
+            for var, a, u in zip(var_names, arrays, units):
+                ds[var] = (("time", d), np.asarray(a)[:, cols], {"units": u})
     if base.contact_forces:
-        ds["contact_force"] = (("time", "contact"), h.contact_force)
-    ds["time"].attrs["units"] = "s"
-    for var, unit in (("bridge_displacement", "m or rad"), ("bridge_acceleration", "m/s² or rad/s²"),
-                      ("static_displacement", "m or rad"), ("vehicle_displacement", "m or rad"),
-                      ("vehicle_acceleration", "m/s² or rad/s²"), ("contact_force", "N")):
-        if var in ds:
-            ds[var].attrs["units"] = unit
-    return _with_forces(ds, forces)
+        ds["contact_force"] = (("time", "contact"), h.contact_force, {"units": "N"})
+    return cf_finish(_with_forces(ds, forces), title="vbgen case study run",
+                     writer="vbgen.study.casestudy.run_scenario")
+
+
+#: The section point outputs that are rotations (rad): see :data:`_POINT_OUTPUTS`.
+_ROTATION_COMPONENTS = ("section_rotation", "rx")
 
 
 def _with_forces(ds, forces: _Forces | None):
     """``ds`` with the force histories as ``vbgen simulate`` stores them."""
     if forces is None or not forces.names:
         return ds
+    from .netcdf import column_units, udunits
+
     ds = ds.assign_coords(force_output=forces.names,
-                          force_output_unit=("force_output", forces.units),
+                          force_output_unit=("force_output", [udunits(u) for u in forces.units]),
                           force_output_kind=("force_output", forces.kinds),
                           force_output_location=("force_output", forces.labels))
+    unit = column_units(forces.units, "force_output_unit")
     ds["force"] = (("time", "force_output"), forces.dynamic,
-                   {"units": "N or N·m (see force_output_unit)",
-                    "long_name": "force output: dead load + vehicles"})
+                   {**unit, "long_name": "force output: dead load + vehicles"})
     ds["force_static"] = (("time", "force_output"), forces.static,
-                          {"units": "N or N·m (see force_output_unit)",
-                           "long_name": "static companion: dead load + the vehicles' static "
-                           "contact forces"})
+                          {**unit, "long_name": "static companion: dead load + the vehicles' "
+                           "static contact forces"})
     ds["force_dead"] = (("force_output",), forces.dead,
-                        {"units": "N or N·m (see force_output_unit)",
-                         "long_name": "dead-load value (self-weight and stay tensions)"})
+                        {**unit, "long_name": "dead-load value (self-weight and stay tensions)"})
     ds.attrs["force_rows"] = ("summed as casestudy.FORCE_ROWS; the stays beyond the "
                               f"{STAY_HISTORIES_KEPT} with the largest range are in "
                               "summary.json only")
@@ -548,9 +570,13 @@ def _store(outdir: Path, run, res: CaseResults, elapsed: float) -> dict:
 
 def _write_run_files(folder: Path, run, res: CaseResults, elapsed: float) -> dict:
     from ..atomic import write_atomic
+    from .provenance import copy_inputs, label_run
     from .sweep import _json_safe
 
-    write_atomic(folder / "response.nc", bytes(res.dataset.to_netcdf(engine="h5netcdf")))
+    copy_inputs(res.summary.get("provenance"), folder)   # inputs/: what `vbgen rerun` runs
+    # a length-1 run dimension, labelled by run id and axis values (docs/provenance.md)
+    ds = label_run(res.dataset, run.run_id, run.inputs, run.index)
+    write_atomic(folder / "response.nc", bytes(ds.to_netcdf(engine="h5netcdf")))
     write_atomic(folder / "summary.json", json.dumps(_json_safe(res.summary), indent=2) + "\n")
     write_atomic(folder / "scenario.json", json.dumps(_json_safe(run.scenario), indent=2) + "\n")
     status = "complete" if res.summary.get("complete") else "incomplete"
@@ -592,6 +618,11 @@ def run_study(study: Path, outdir: Path, *, solver: str | None = None, say=print
 
             res = run_scenario(r.scenario, spec.base_dir, file=base.file, solver=solver,
                                progress=progress)
+            if "provenance" in res.summary:
+                from .provenance import set_attrs, sweep_info
+                res.summary["provenance"]["sweep"] = sweep_info(
+                    str(study), r.run_id, r.index, r.inputs, base_file=spec.base_file)
+                set_attrs(res.dataset, res.summary["provenance"])
             rec = _store(outdir, r, res, time.perf_counter() - t1)
             if was_interrupted(res.summary):
                 raise KeyboardInterrupt
@@ -600,10 +631,11 @@ def run_study(study: Path, outdir: Path, *, solver: str | None = None, say=print
     datasets = {}
     import xarray as xr
 
+    from .provenance import without_run
     from .sweep import run_dir
     for r, rec in zip(runs, records):
         with xr.open_dataset(run_dir(outdir, r.run_id) / "response.nc", engine="h5netcdf") as ds:
-            datasets[r.run_id] = ds.load()
+            datasets[r.run_id] = without_run(ds.load())
     report = write_outputs(outdir, spec, runs, records, datasets, base)
     report["wall_time_s"] = time.perf_counter() - t0
     report["runs_total"] = len(runs)
@@ -948,27 +980,18 @@ def _figure_run(runs, records, speed=40):
 
 
 def write_figures(outdir: Path, runs, records, datasets, base: StudyBase):
-    """Figures 4-9 (PNG) and the statistics of the road profiles shown in Figure 4."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Figures 4-9 (PNG) and the statistics of the road profiles shown in Figure 4 (drawn
+    without pyplot, the backend untouched: :mod:`vbgen.study.plotkit`)."""
+    from ..atomic import write_atomic
+    from .plotkit import new_figure, png_bytes
 
     written = []
 
     def save(fig, name):
-        import io
-
-        from ..atomic import write_atomic
-
-        fig.tight_layout()
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
-        write_atomic(outdir / name, buf.getvalue())   # whole or not at all, mode per umask
+        write_atomic(outdir / name, png_bytes(fig))   # whole or not at all, mode per umask
         written.append(name)
 
-    stats = _figure4_road_profiles(plt, save, runs, base)
+    stats = _figure4_road_profiles(new_figure, save, runs, base)
     fr = _figure_run(runs, records)
     if fr is None:
         return written, stats
@@ -976,8 +999,8 @@ def write_figures(outdir: Path, runs, records, datasets, base: StudyBase):
     label = f"{fr.inputs.get('speed_kmh')} km/h, seed {fr.inputs.get('seed')}"
 
     def two(name, disp, acc, dlab, alab, title, static=None):
-        _two_panel_figure(plt, save, ds["time"].values, label, name, disp, acc, dlab, alab,
-                          title, static)
+        _two_panel_figure(new_figure, save, ds["time"].values, label, name, disp, acc, dlab,
+                          alab, title, static, ds=ds)
 
     bd, ba, st = ds["bridge_displacement"], ds["bridge_acceleration"], ds["static_displacement"]
     for p, fig_name, torsion_name in (("A", "figure5_point_A_vertical.png", "figure7_section_A_torsion.png"),
@@ -986,18 +1009,24 @@ def write_figures(outdir: Path, runs, records, datasets, base: StudyBase):
             continue
         two(fig_name, bd.sel(output=f"{p}.uz"), ba.sel(output=f"{p}.uz"), "w (m)", "ẅ (m/s²)",
             f"Vertical response of the deck at point {p}", st.sel(output=f"{p}.uz"))
-        two(torsion_name, bd.sel(output=f"{p}.section_rotation"),
-            ba.sel(output=f"{p}.section_rotation"), "θ (rad)", "θ̈ (rad/s²)",
-            f"Torsion of section {p}, (w_N − w_S)/(y_N − y_S)", st.sel(output=f"{p}.section_rotation"))
+        # the rotations are over rotation_output (_case_dataset)
+        rot = {"rotation_output": f"{p}.section_rotation"}
+        two(torsion_name, ds["bridge_rotation"].sel(rot),
+            ds["bridge_angular_acceleration"].sel(rot), "θ (rad)", "θ̈ (rad/s²)",
+            f"Torsion of section {p}, (w_N − w_S)/(y_N − y_S)", ds["static_rotation"].sel(rot))
     name, dof = base.vehicle_output
-    if name and f"{name}/{dof}" in list(ds["vehicle_dof"].values):
-        two("figure9_tractor_vertical.png", ds["vehicle_displacement"].sel(vehicle_dof=f"{name}/{dof}"),
-            ds["vehicle_acceleration"].sel(vehicle_dof=f"{name}/{dof}"), "z (m)", "z̈ (m/s²)",
+    from .netcdf import dof_history
+    try:
+        z, zdd = (dof_history(ds, q, f"{name}/{dof}") for q in ("displacement", "acceleration"))
+    except KeyError:
+        z = zdd = None
+    if name and z is not None:
+        two("figure9_tractor_vertical.png", z, zdd, "z (m)", "z̈ (m/s²)",
             f"Vertical response of the tractor of {name}")
     return written, stats
 
 
-def _figure4_road_profiles(plt, save, runs, base: StudyBase) -> dict:
+def _figure4_road_profiles(new_figure, save, runs, base: StudyBase) -> dict:
     """Figure 4: the profile of every distinct roughness block of the runs (five seeds in
     study.yaml) and, when there are several, their average (what the paper's Fig. 4 shows);
     returns their statistics (standard deviations, variance ratio of the average)."""
@@ -1020,9 +1049,8 @@ def _figure4_road_profiles(plt, save, runs, base: StudyBase) -> dict:
              "std_average_m": float(avg.std()),
              "variance_ratio_average_to_mean_single": float(avg.var() / np.mean(profs.var(axis=1)))}
     several = len(profs) > 1
-    fig, ax = plt.subplots(2 if several else 1, 1, figsize=(9, 6 if several else 3.5),
-                           sharex=True, squeeze=False)
-    ax = ax[:, 0]
+    fig = new_figure(9, 6 if several else 3.5)
+    ax = fig.subplots(2 if several else 1, 1, sharex=True, squeeze=False)[:, 0]
     for lab, p in zip(labels, profs):
         ax[0].plot(s, p * 1e3, lw=0.5, label=f"{lab} (σ = {p.std() * 1e3:.2f} mm)")
     ax[0].set_ylabel("r (mm)")
@@ -1040,10 +1068,15 @@ def _figure4_road_profiles(plt, save, runs, base: StudyBase) -> dict:
     return stats
 
 
-def _two_panel_figure(plt, save, t, label, name, disp, acc, dlab, alab, title, static=None):
+def _two_panel_figure(new_figure, save, t, label, name, disp, acc, dlab, alab, title,
+                      static=None, ds=None):
     """One of Figures 5-9: (a) displacement (with the static companion when given) over
-    (b) acceleration against time."""
-    fig, ax = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    (b) acceleration against time; with the run's vehicle positions in ``ds`` its front
+    contact's station on top and the deck's entry and exit marked."""
+    from .plotkit import mark_deck, position_axis, sci_y
+
+    fig = new_figure(9, 6)
+    ax = fig.subplots(2, 1, sharex=True)
     ax[0].plot(t, disp, lw=0.7, label="dynamic")
     if static is not None:
         ax[0].plot(t, static, lw=0.7, ls="--", label="static companion")
@@ -1054,4 +1087,9 @@ def _two_panel_figure(plt, save, t, label, name, disp, acc, dlab, alab, title, s
     ax[1].set_ylabel(alab)
     ax[1].set_xlabel("time (s)")
     ax[1].set_title("(b) acceleration")
+    if ds is not None:
+        for a in ax:
+            mark_deck(a, ds, text=a is ax[0])
+        position_axis(ax[0], ds)
+    sci_y(ax[0])
     save(fig, name)

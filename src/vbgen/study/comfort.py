@@ -35,15 +35,25 @@ run's dataset (variables in docs/architecture.md). The point is given in the veh
 (``at``, like every ``at`` of a vehicle file; the body's CG comes from the dataset) or by its
 offset from the body's CG (``offset_from_cg``); with r = at − cg the small-rotation kinematics
 of docs/conventions.md give a = ü + θ̈ × r, e.g. vertical a_z = z̈ + y·roll̈ − x·pitcḧ.
+
+The ``comfort:`` points of a sweep file and of a scenario are read by :func:`parse_comfort`;
+a scenario's are resolved on its vehicles by :func:`resolve_comfort` and evaluated after every
+run of vbgen.simulate by :func:`comfort_outputs` (summary and dataset, docs/comfort.md).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+
+from ..errors import Problem
+from ..validate import unknown_keys, vector
+from ..yamlio import Node
+
+from .netcdf import dof_table
 
 #: ISO 2631-1:1997 Table 3 parameters (Hz) of the principal weightings used here: Wk for
 #: vertical (z) seat acceleration, Wd for horizontal (x, y). f5 = f6 = None: no upward step.
@@ -309,7 +319,8 @@ def body_point_acceleration(dataset: Any, body: str, *, at: Any = None,
       from the dataset's ``body_cg`` (written by vbgen.simulate at the run's parameters);
     * ``offset_from_cg`` = (dx, dy, dz): the point's offset from the body's CG (m, same axes).
 
-    Reads the variable ``vehicle_acceleration`` over coordinate ``vehicle_dof`` labelled
+    Reads the variables ``vehicle_acceleration`` over coordinate ``vehicle_dof`` and
+    ``vehicle_angular_acceleration`` over ``vehicle_rotation_dof`` (if there), labelled
     "<vehicle>/<body>.<dof>" (docs/architecture.md). Small rotations (docs/conventions.md):
     a = ü + θ̈ × r with r = at − cg, so for the vertical
     a_z = z̈ + y·roll̈ − x·pitcḧ. A DOF the body does not have counts as zero. A dataset of
@@ -327,7 +338,9 @@ def body_point_acceleration(dataset: Any, body: str, *, at: Any = None,
     if "vehicle_acceleration" not in dataset:
         raise ValueError("the dataset has no 'vehicle_acceleration' variable (docs/architecture.md)")
     acc = dataset["vehicle_acceleration"]
-    labels = [str(v) for v in acc["vehicle_dof"].values]
+    # vbgen.simulate keeps the rotations (roll, pitch, yaw) apart, in
+    # vehicle_angular_acceleration (docs/netcdf.md); dof_table reads both
+    labels, values = dof_table(dataset, "acceleration")
     vehicle = _vehicle_of(labels, vehicle, "accelerations")
     known = [lab for lab in labels if lab.startswith(f"{vehicle}/{body}.")]
     if not known:
@@ -339,7 +352,6 @@ def body_point_acceleration(dataset: Any, body: str, *, at: Any = None,
     every_dof = "vehicle_dof_kind" in acc.coords
     r = dict(zip("xyz", (float(v) for v in offset)))
     index = {lab: i for i, lab in enumerate(labels)}
-    values = np.asarray(acc.transpose("time", "vehicle_dof").values, dtype=float)
 
     def dof(kind: str) -> np.ndarray | None:
         i = index.get(f"{vehicle}/{body}.{kind}")
@@ -379,3 +391,371 @@ def point_comfort(dataset: Any, body: str, *, at: Any = None, offset_from_cg: An
     if np.max(np.abs(dt - dt[0])) > 1e-6 * abs(dt[0]):
         raise ValueError("the time step is not uniform; resample before weighting")
     return comfort_metrics(a, 1.0 / float(dt[0]), AXIS_WEIGHTING[axis], method=method, k=k)
+
+
+# -- comfort points of a sweep or a scenario (``comfort:``) -------------------------------------
+
+#: Keys of a comfort point (``comfort:`` entries of a sweep file or a scenario).
+COMFORT_KEYS = ("name", "body", "at", "offset_from_cg", "axis", "vehicle")
+
+
+@dataclass(frozen=True)
+class ComfortPoint:
+    """A point on a vehicle body whose ISO 2631-1 metrics a run reports: ``at`` in the
+    vehicle frame or ``offset_from_cg`` from the body's CG (m), exactly one of them. ``axis``
+    None (a scenario point without ``axis:``) means all three axes; ``line`` and ``path`` are
+    where the point is written, for messages."""
+
+    name: str
+    body: str
+    at: tuple[float, float, float] | None = None
+    axis: str | None = "z"
+    vehicle: str | None = None
+    offset_from_cg: tuple[float, float, float] | None = None
+    line: int | None = field(default=None, compare=False)
+    path: str = field(default="", compare=False)
+
+
+def parse_comfort(node: Node, problems: list[Problem], *,
+                  default_axis: str | None = "z") -> list[ComfortPoint]:
+    """The points of a ``comfort:`` list (sweep file or scenario), every problem appended to
+    ``problems`` with its line. ``default_axis`` is the axis of a point without ``axis:``: z
+    in a sweep, None (x, y and z) in a scenario."""
+    points: list[ComfortPoint] = []
+    if not node.is_list():
+        problems.append(node.problem(
+            "comfort must be a list of points",
+            "write e.g. comfort: [{name: driver, body: tractor, at: [0.8, 0.5, 1.9]}]"))
+        return points
+    names = set()
+    for item in node.elements():
+        if not item.is_map():
+            problems.append(item.problem(
+                "a comfort point must be a mapping",
+                "give name, body, at (or offset_from_cg) and optionally axis, vehicle"))
+            continue
+        point = _comfort_point(item, names, problems, default_axis)
+        if point is not None:
+            names.add(point.name)
+            points.append(point)
+    return points
+
+
+def comfort_section(root: Node, problems: list[Problem]) -> list[ComfortPoint]:
+    """The points of a scenario's top-level ``comfort:`` (none without it); a point without
+    ``axis`` is evaluated along every axis its body moves it."""
+    node = root.get("comfort")
+    return [] if node is None else parse_comfort(node, problems, default_axis=None)
+
+
+def _comfort_point(item: Node, names: set, problems: list[Problem],
+                   default_axis: str | None) -> ComfortPoint | None:
+    """One ``comfort:`` entry, or None after problems."""
+    value = item.plain()
+    unknown_keys(item, COMFORT_KEYS, problems, "a comfort point")
+    name, body, vehicle = value.get("name"), value.get("body"), value.get("vehicle")
+    axis = value.get("axis", default_axis)
+    ok = True
+    if not isinstance(name, str) or not name or name in names:
+        problems.append(item.problem("each comfort point needs a unique name",
+                                     "add name: driver (letters, digits, _)"))
+        ok = False
+    if not isinstance(body, str) or not body:
+        problems.append(item.problem("a comfort point needs the body it sits on",
+                                     "add body: NAME (a body of the vehicle file)"))
+        ok = False
+    # the point: at (vehicle frame, like every 'at' of a vehicle file) or offset_from_cg
+    keys = [k for k in ("at", "offset_from_cg") if k in value]
+    xyz = None
+    if len(keys) != 1:
+        both = len(keys) == 2
+        problems.append(item.problem(
+            "a comfort point has both 'at' and 'offset_from_cg'" if both else
+            "a comfort point has no position",
+            ("keep one: " if both else "add one: ") + "at: [x, y, z] is the point "
+            "in the vehicle frame (m, like every 'at' of the vehicle file); "
+            "offset_from_cg: [dx, dy, dz] is its offset from the body's CG",
+            key="offset_from_cg" if both else None))
+        ok = False
+    else:
+        child = item.get(keys[0])
+        if isinstance(child.value, tuple):     # a scenario given as a Python dict
+            child = Node(child.file, list(child.value), child.path, child.line)
+        xyz = vector(child, 3, problems, f"'{keys[0]}'",
+                     example=f"[x, y, z] in m, e.g. {keys[0]}: [0.8, 0.5, 1.9]")
+        ok = ok and xyz is not None
+    if "axis" in value and axis not in ("x", "y", "z"):
+        problems.append(item.problem(f"axis must be x, y or z (got {axis!r})",
+                                     "z is vertical (Wk); x, y horizontal (Wd)", key="axis"))
+        ok = False
+    if vehicle is not None and (not isinstance(vehicle, str) or not vehicle):
+        problems.append(item.problem(f"'vehicle' must be a vehicle's name, got {vehicle!r}",
+                                     "write vehicle: NAME (the name: of a vehicle)",
+                                     key="vehicle"))
+        ok = False
+    if not ok:
+        return None
+    # plain str (not a YAML reader's subclass): the points are pickled to a sweep's workers
+    return ComfortPoint(str(name), str(body), axis=None if axis is None else str(axis),
+                        vehicle=None if vehicle is None else str(vehicle), line=item.line,
+                        path=item.path, **{keys[0]: xyz})
+
+
+# -- comfort in every run of vbgen simulate ------------------------------------------------------
+
+#: ISO 2631-1:1997 Annex C (C.2.3): likely reactions to the overall vibration total value a_v
+#: (m/s²) in public transport; the ranges overlap, as in the standard.
+COMFORT_REACTIONS = (
+    (0.0, 0.315, "not uncomfortable"),
+    (0.315, 0.63, "a little uncomfortable"),
+    (0.5, 1.0, "fairly uncomfortable"),
+    (0.8, 1.6, "uncomfortable"),
+    (1.25, 2.5, "very uncomfortable"),
+    (2.0, math.inf, "extremely uncomfortable"),
+)
+#: Crest factor above which the basic (weighted RMS) method may underestimate (clause 6.2.1).
+CREST_LIMIT = 9.0
+#: Shortest record (s) whose metrics the comfort outputs report without a warning: one period
+#: of the 0.4 Hz band limit f1 of both weightings (2.5 s), longer than MTVV's τ = 1 s.
+MIN_DURATION = 1.0 / 0.4
+#: The upper edge (Hz) of the band the standard weights (0.5–80 Hz, clause 6.4): Nyquist below
+#: it drops part of the band.
+TOP_FREQUENCY = 80.0
+
+
+class ComfortWarning(UserWarning):
+    """A comfort point's metrics are computed but a condition of ISO 2631-1 is not met (too
+    short a record, too coarse a time step)."""
+
+
+def comfort_category(av: float) -> str:
+    """The comfort reaction words of ISO 2631-1 Annex C for a_v (m/s²); in an overlap of two
+    ranges both, joined with " / " (e.g. "a little uncomfortable / fairly uncomfortable")."""
+    if not math.isfinite(av):
+        return ""
+    words = [w for lo, hi, w in COMFORT_REACTIONS
+             if (lo <= av < hi if lo == 0.0 else lo <= av <= hi)]
+    return " / ".join(words)
+
+
+@dataclass
+class RunComfortPoint:
+    """A scenario's comfort point resolved on its vehicle: the vehicle's index, the axes to
+    evaluate and per axis the coefficients over the vehicle's independent DOFs (the point's
+    acceleration along the axis is coeffs · q̈)."""
+
+    point: ComfortPoint
+    vehicle: int
+    vehicle_name: str
+    coeffs: dict
+
+
+def resolve_comfort(points: list[ComfortPoint], vehicles: list, problems: list[Problem],
+                    file: str, root_line: int | None = None) -> list[RunComfortPoint]:
+    """The scenario's comfort points on its vehicles (the vehicle, the body, its CG for ``at``),
+    each mistake appended to ``problems`` at the point's line.
+
+    With r = at − cg (the CG at the vehicle's parameters) the point moves by u + θ × r over the
+    body's DOFs, the ones constraints eliminate included (q_full = T q), as a scenario's body
+    points do. Without ``axis`` the axes along which the body can move the point are taken
+    (a point of a vertical-only model has z only)."""
+    if points and not vehicles:
+        problems.append(Problem(file, root_line, "comfort", "comfort points need a vehicle",
+                                "add vehicles: (docs/scenario-format.md) or remove comfort:"))
+        return []
+    by_name = {v.name: i for i, v in enumerate(vehicles)}
+    resolved = (_resolve_point(p, vehicles, by_name, problems, file) for p in points)
+    return [rp for rp in resolved if rp is not None]
+
+
+def _resolve_point(p: ComfortPoint, vehicles: list, by_name: dict, problems: list[Problem],
+                   file: str) -> RunComfortPoint | None:
+    """One comfort point of :func:`resolve_comfort`, or None after a problem."""
+    def bad(message: str, fix: str, key: str = "") -> None:
+        problems.append(Problem(file, p.line, p.path + (f".{key}" if key else ""),
+                                f"comfort point {p.name!r}: {message}", fix))
+
+    if p.vehicle is None and len(vehicles) > 1:
+        return bad(f"the scenario has several vehicles ({', '.join(by_name)})",
+                   "add vehicle: NAME, the vehicle the point is on")
+    vi = by_name.get(p.vehicle, -1) if p.vehicle is not None else 0
+    if vi < 0:
+        return bad(f"no vehicle {p.vehicle!r}", f"use one of {', '.join(by_name)}", "vehicle")
+    veh = vehicles[vi]
+    bodies = (list(veh.body_cg) if veh.body_cg is not None else
+              list(dict.fromkeys(d.rsplit(".", 1)[0] for d in veh.full_dof_names if "." in d)))
+    if p.body not in bodies:
+        return bad(f"vehicle {veh.name!r} has no body {p.body!r}",
+                   f"use one of {', '.join(bodies) or '(none)'}", "body")
+    if p.at is not None and veh.body_cg is None:
+        return bad(f"the module of vehicle {veh.name!r} gives no body CG positions, which "
+                   "'at' (vehicle frame) needs", "recompile the module with this vbgen (vbgen "
+                   "compile <its vehicle file>), or give the point as offset_from_cg: "
+                   "[dx, dy, dz]", "at")
+    r = (np.asarray(p.at) - veh.body_cg[p.body] if p.at is not None
+         else np.asarray(p.offset_from_cg, dtype=float))
+    coeffs = {}
+    for axis in ((p.axis,) if p.axis is not None else ("x", "y", "z")):
+        full = _point_row(veh.full_dof_names, p.body, r, axis)
+        if np.any(full != 0.0):
+            coeffs[axis] = full @ veh.T
+    if not coeffs:
+        return bad(f"body {p.body!r} has no DOF that moves the point along "
+                   f"{p.axis or 'x, y or z'}", "give an axis the body moves along (a vertical "
+                   "model has z only)", "axis" if p.axis is not None else "")
+    return RunComfortPoint(p, vi, veh.name, coeffs)
+
+
+def _point_row(full_dof_names, body: str, r: np.ndarray, axis: str) -> np.ndarray:
+    """Coefficients over a vehicle's full DOFs of the motion along ``axis`` of the point at
+    offset r from the CG of ``body``: u_axis + Σ sign·θ·r (small rotations, :data:`_LEVER`)."""
+    index = {d: i for i, d in enumerate(full_dof_names)}
+    full = np.zeros(len(full_dof_names))
+    if f"{body}.{axis}" in index:
+        full[index[f"{body}.{axis}"]] += 1.0
+    arm = dict(zip("xyz", (float(v) for v in r)))
+    for kind, sign, component in _LEVER[axis]:
+        if f"{body}.{kind}" in index:
+            full[index[f"{body}.{kind}"]] += sign * arm[component]
+    return full
+
+
+def comfort_outputs(sc: Any, arr: dict, ds: Any, summary: dict) -> Any:
+    """Add the ISO 2631-1 metrics of the scenario's comfort points to a run: the entry
+    ``summary["comfort"][name]`` of each point and the ``comfort_*`` variables of the dataset
+    (over ``comfort_point`` and ``comfort_axis``, docs/comfort.md). Returns the dataset.
+
+    The accelerations come from the recorded vehicle DOF accelerations ``arr["va"]`` (time ×
+    the vehicles' independent DOFs, as the time loop records them) through each point's
+    coefficients, so they do not depend on how the dataset lays its variables out. A run that
+    stopped early reports no metrics: its entries say ``complete: false`` and why. Conditions
+    the standard's filters need and the run misses (a record shorter than 2.5 s, Nyquist below
+    80 Hz) are ComfortWarnings naming the scenario's file and line, also kept in
+    ``summary["warnings"]``.
+    """
+    points = getattr(sc, "comfort", None) or []
+    if not points:
+        return ds
+    import warnings as _warnings
+
+    fs = 1.0 / float(sc.integrator.dt)
+    offsets = np.cumsum([0] + [v.nv for v in sc.vehicles])
+    complete = bool(summary.get("complete", True))
+    entries, messages = {}, []
+    for rp in points:
+        q = arr["va"][:, offsets[rp.vehicle]: offsets[rp.vehicle + 1]]
+        acc = {axis: q @ c for axis, c in rp.coeffs.items()}
+        entries[rp.point.name], found = _point_entry(rp, acc, fs, complete, sc.file, summary)
+        messages += found
+    summary["comfort"] = entries
+    for msg in messages:
+        _warnings.warn(msg, ComfortWarning, stacklevel=3)
+    summary.setdefault("warnings", []).extend(messages)
+    return comfort_dataset(ds, points, entries)
+
+
+def _point_entry(rp: RunComfortPoint, acc: dict, fs: float, complete: bool, file: str,
+                 summary: dict) -> tuple[dict, list[str]]:
+    """(summary entry, warnings) of one comfort point of a run."""
+    p = rp.point
+    entry: dict[str, Any] = {"vehicle": rp.vehicle_name, "body": p.body}
+    entry.update({"at": list(p.at)} if p.at is not None else
+                 {"offset_from_cg": list(p.offset_from_cg)})
+    entry["complete"] = complete
+
+    def warning(message: str, fix: str) -> str:
+        return str(Problem(file, p.line, p.path, f"comfort point {p.name!r}: {message}", fix))
+
+    n = len(next(iter(acc.values())))
+    if not complete or n < 2 or not all(np.all(np.isfinite(a)) for a in acc.values()):
+        entry["complete"] = False
+        entry["reason"] = (
+            f"the run stopped at t = {summary.get('t_end', 0.0):g} s of the planned "
+            f"{summary.get('t_end_planned', 0.0):g} s ({summary.get('error', 'incomplete')}); "
+            "ISO 2631-1 metrics of part of a run are not the run's comfort" if not complete
+            else "the record has fewer than two finite samples")
+        return entry, ([] if not complete else [warning(entry["reason"], "lengthen the run")])
+    found = []
+    if n / fs < MIN_DURATION:
+        found.append(warning(
+            f"the run is {n / fs:.3g} s long, shorter than {MIN_DURATION:g} s (one period of "
+            "the 0.4 Hz band limit of the weightings; MTVV integrates over 1 s): the metrics "
+            "describe the start-up of the filters as much as the ride",
+            "lengthen the run (end: {tail: ...}) for a comfort assessment"))
+    if fs / 2.0 < TOP_FREQUENCY:
+        found.append(warning(
+            f"the time step {1 / fs:g} s puts Nyquist at {fs / 2:g} Hz, below the "
+            f"{TOP_FREQUENCY:g} Hz top of the band ISO 2631-1 weights: content above it is "
+            "missing from the metrics", f"give integrator: {{dt: {1 / (2 * TOP_FREQUENCY):g}}} "
+            "or less"))
+    axes = {axis: comfort_metrics(a, fs, AXIS_WEIGHTING[axis]) for axis, a in acc.items()}
+    # comfort on the seat surface: multiplying factors k = 1 on x, y and z (clause 8.2)
+    av = math.sqrt(sum(m.rms ** 2 for m in axes.values()))
+    crest = [m.crest_factor for m in axes.values() if math.isfinite(m.crest_factor)]
+    entry.update({
+        "axes": {axis: m.as_dict() for axis, m in axes.items()},
+        "av": av,
+        # VDV⁴ = ∫a_w⁴ dt adds over the axes like a dose does
+        "vdv_total": sum(m.vdv ** 4 for m in axes.values()) ** 0.25,
+        "category": comfort_category(av),
+        "crest_factor_max": max(crest) if crest else math.nan,
+        "crest_factor_above_9": bool(crest and max(crest) > CREST_LIMIT),
+        "additional_methods_needed": any(
+            m.crest_factor > CREST_LIMIT or m.mtvv_ratio > 1.5 or m.vdv_ratio > 1.75
+            for m in axes.values()),
+        "units": {"rms": "m/s²", "av": "m/s²", "mtvv": "m/s²", "peak": "m/s²",
+                  "vdv": "m/s^1.75", "vdv_total": "m/s^1.75"},
+    })
+    return entry, found
+
+
+#: The dataset variables of the comfort points: name → (dims, summary key, units, long_name).
+_COMFORT_VARS = {
+    "comfort_weighted_rms": ("axis", "rms", "m s-2",
+                             "ISO 2631-1 frequency-weighted RMS acceleration a_w, eq. (1)"),
+    "comfort_vdv": ("axis", "vdv", "m s-1.75", "ISO 2631-1 fourth-power vibration dose value, "
+                    "eq. (5)"),
+    "comfort_mtvv": ("axis", "mtvv", "m s-2", "ISO 2631-1 maximum transient vibration value "
+                     "(running RMS, tau = 1 s), eq. (4)"),
+    "comfort_peak": ("axis", "peak", "m s-2", "largest absolute weighted acceleration"),
+    "comfort_crest_factor": ("axis", "crest_factor", "1", "crest factor: peak / weighted RMS"),
+    "comfort_av": ("point", "av", "m s-2", "ISO 2631-1 overall vibration total value "
+                   "a_v = (a_wx² + a_wy² + a_wz²)^½"),
+    "comfort_vdv_total": ("point", "vdv_total", "m s-1.75",
+                          "vibration dose value of the axes together, (sum of VDV⁴)^¼"),
+}
+
+
+def comfort_dataset(ds: Any, points: list[RunComfortPoint], entries: dict) -> Any:
+    """``ds`` with the comfort variables of ``entries`` (:func:`comfort_outputs`): NaN for an
+    axis a point does not evaluate and for a point without metrics (an incomplete run)."""
+    names = [rp.point.name for rp in points]
+    axes = ("x", "y", "z")
+    coords = {"comfort_point": ("comfort_point", names),
+              "comfort_axis": ("comfort_axis", list(axes)),
+              "comfort_weighting": ("comfort_axis", [AXIS_WEIGHTING[a] for a in axes]),
+              "comfort_vehicle": ("comfort_point", [rp.vehicle_name for rp in points]),
+              "comfort_body": ("comfort_point", [rp.point.body for rp in points])}
+    data = {}
+    for var, (over, key, units, long_name) in _COMFORT_VARS.items():
+        if over == "axis":
+            values = np.array([[entries[n].get("axes", {}).get(a, {}).get(key, math.nan)
+                                for a in axes] for n in names], dtype=float)
+            dims = ("comfort_point", "comfort_axis")
+        else:
+            values = np.array([entries[n].get(key, math.nan) for n in names], dtype=float)
+            dims = ("comfort_point",)
+        data[var] = (dims, values, {"units": units, "long_name": long_name})
+    data["comfort_category"] = (("comfort_point",),
+                                [entries[n].get("category", "") for n in names],
+                                {"long_name": "ISO 2631-1 Annex C comfort reaction to a_v "
+                                 "(empty: not computed)"})
+    flags = {"comfort_complete": ("complete", "1: the metrics cover the whole run"),
+             "comfort_crest_factor_above_9": ("crest_factor_above_9", "1: a crest factor "
+                                              "exceeds 9, VDV and MTVV are the measures to use")}
+    for var, (key, long_name) in flags.items():
+        data[var] = (("comfort_point",), np.array([int(bool(entries[n].get(key, False)))
+                                                   for n in names], dtype=np.int8),
+                     {"long_name": long_name, "flag_values": np.array([0, 1], dtype=np.int8),
+                      "flag_meanings": "no yes"})
+    return ds.assign_coords(coords).assign(data)

@@ -56,7 +56,15 @@ _RUN_NAMES = frozenset({
     "contact_force", "bridge_static_displacement", "body_point", "point_displacement",
     "point_acceleration", "body", "xyz", "body_cg", "force_output", "force_output_unit",
     "force_output_kind", "force_output_location", "force", "force_dead", "force_static",
-    "output", "static_displacement"})
+    "output", "static_displacement",
+    # outputs.field (study/field_record.py, FIELD_NAMES)
+    "field_time", "node", "component", "field_displacement", "field_rotation", "node_coordinates",
+    # the rotations, kept apart from the translations (study/netcdf.py)
+    "bridge_rotation_output", "bridge_rotation_output_unit", "bridge_rotation_output_location",
+    "bridge_rotation", "bridge_angular_velocity", "bridge_angular_acceleration",
+    "bridge_static_rotation", "vehicle_rotation_dof", "vehicle_rotation_dof_unit",
+    "vehicle_rotation_dof_kind", "vehicle_rotation", "vehicle_angular_velocity",
+    "vehicle_angular_acceleration", "rotation_output", "static_rotation"})
 
 
 def _nearest(value, choices) -> str:

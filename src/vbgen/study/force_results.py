@@ -12,6 +12,8 @@ import math
 
 import numpy as np
 
+from .netcdf import column_units, udunits
+
 __all__ = ["force_data", "force_summary", "envelope_data", "envelope_summary",
            "live_impact_factor", "plot_forces", "plot_envelopes"]
 
@@ -34,18 +36,18 @@ def force_data(sc, arr, data: dict, coords: dict) -> None:
         return
     qs = fs.quantities
     coords["force_output"] = ("force_output", [q.name for q in qs])
-    coords["force_output_unit"] = ("force_output", [q.unit for q in qs])
+    coords["force_output_unit"] = ("force_output", [udunits(q.unit) for q in qs])
     coords["force_output_kind"] = ("force_output", [q.kind for q in qs])
     coords["force_output_location"] = ("force_output", [q.label for q in qs])
-    unit = qs[0].unit if all(q.unit == qs[0].unit for q in qs) else "N or N·m (see force_output_unit)"
+    unit = column_units({q.unit for q in qs}, "force_output_unit")
     data["force"] = (("time", "force_output"), arr["fo"],
-                     {"units": unit, "long_name": "force output: dead load + vehicles "
+                     {**unit, "long_name": "force output: dead load + vehicles "
                       "(docs/conventions.md, section forces and reactions)"})
     data["force_dead"] = (("force_output",), np.asarray(fs.dead, float),
-                          {"units": unit, "long_name": "dead-load value (self-weight and stay tensions)"})
+                          {**unit, "long_name": "dead-load value (self-weight and stay tensions)"})
     if sc.static_run:
         data["force_static"] = (("time", "force_output"), arr["fs"],
-                                {"units": unit, "long_name": "static companion: dead load + the "
+                                {**unit, "long_name": "static companion: dead load + the "
                                  "vehicles' static contact forces"})
 
 
@@ -87,10 +89,11 @@ def envelope_data(sc, erec, data: dict, coords: dict) -> None:
         st, cp = f"{env.name}_station", f"{env.name}_component"
         coords[st] = (st, env.x, {"units": "m", "long_name": f"distance along girder line {env.line}"})
         coords[f"{env.name}_element"] = (st, [str(sc.bridge.elements.ids[e]) for e in env.elements])
-        coords[f"{env.name}_xi"] = (st, env.xi, {"long_name": "position in the element (0 first node)"})
+        coords[f"{env.name}_xi"] = (st, env.xi, {"units": "1", "long_name":
+                                              "position in the element (0 first node)"})
         coords[cp] = (cp, list(env.components))
-        coords[f"{env.name}_unit"] = (cp, [UNIT_OF[c] for c in env.components])
-        attrs = {"units": "m, N or N·m by component (see the _unit coordinate)"}
+        coords[f"{env.name}_unit"] = (cp, [udunits(UNIT_OF[c]) for c in env.components])
+        attrs = column_units({UNIT_OF[c] for c in env.components}, f"{env.name}_unit")
         for suffix, values in (("max", erec.max), ("min", erec.min), ("t_max", erec.t_max),
                                ("t_min", erec.t_min), ("dead", dead)):
             a = dict(attrs) if not suffix.startswith("t_") else {"units": "s"}
@@ -144,41 +147,51 @@ def envelope_summary(sc, erec) -> dict:
     return out
 
 
-def plot_forces(ds, out, write) -> list:
-    """force.png: every force history (up to 12), static companion dashed."""
+def plot_forces(ds) -> dict:
+    """{"force": Figure}: every force history, one axes per unit, the static companion dashed
+    in the line's colour, the reference vehicle's position on top and the deck marked
+    (:mod:`vbgen.study.plotkit`); {} without force outputs."""
     if "force" not in ds or ds["force"].sizes.get("force_output", 0) == 0:
-        return []
-    import matplotlib.pyplot as plt
-    da = ds["force"]
+        return {}
+    from .plotkit import (legend, line_style, mark_deck, new_figure, position_axis, pretty_unit,
+                          sci_y)
+    da = ds["force"].transpose("time", "force_output")
     labels = [str(v) for v in da["force_output"].values]
     units = [str(v) for v in ds["force_output_unit"].values]
     t = np.asarray(ds["time"].values)
-    groups = {}
+    static = (np.asarray(ds["force_static"].transpose("time", "force_output").values)
+              if "force_static" in ds else None)
+    groups: dict[str, list[int]] = {}
     for i, u in enumerate(units):
         groups.setdefault(u, []).append(i)
-    fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.2 * len(groups)), squeeze=False)
-    for ax, (unit, cols) in zip(axes[:, 0], groups.items()):
-        for i in cols[:12]:
-            line, = ax.plot(t, da.isel(force_output=i).values, lw=0.8, label=labels[i])
-            if "force_static" in ds:
-                ax.plot(t, ds["force_static"].isel(force_output=i).values, lw=0.8, ls="--",
-                        color=line.get_color())
-        ax.set_ylabel(unit)
+    fig = new_figure(9.0, 1.0 + 3.0 * len(groups))
+    axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
+    values = np.asarray(da.values)
+    for ax, (unit, cols) in zip(axes, groups.items()):
+        for n, i in enumerate(cols):
+            style = line_style(n)
+            ax.plot(t, values[:, i], lw=0.8, label=labels[i], **style)
+            if static is not None:
+                ax.plot(t, static[:, i], lw=0.7, ls=(0, (5, 3)), color=style["color"])
+        ax.set_ylabel(f"force output ({pretty_unit(unit)})")
+        sci_y(ax)
         ax.grid(True, lw=0.3)
-        ax.legend(fontsize=7, loc="best")
-    axes[-1, 0].set_xlabel("time (s)")
-    axes[0, 0].set_title("force outputs (dashed: static companion)"
-                         + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
-    fig.tight_layout()
-    return [write(fig, out / "force.png")]
+        mark_deck(ax, ds, text=ax is axes[0])
+        legend(ax, len(cols))
+    axes[-1].set_xlabel("time (s)")
+    position_axis(axes[0], ds)
+    fig.suptitle("force outputs (thin dashed: static companion)"
+                 + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"), fontsize=11)
+    return {"force": fig}
 
 
-def plot_envelopes(ds, out, write) -> list:
-    """<name>_envelope.png per envelope: the vehicles' part (max and min less the dead load)
-    along the line, dynamic (solid) and static (dashed) per component, and the DAF along the
-    line. The dead load is a constant per station; the NetCDF has it and the totals."""
-    import matplotlib.pyplot as plt
-    paths = []
+def plot_envelopes(ds) -> dict:
+    """{"<name>_envelope": Figure} per envelope: the vehicles' part (max and min less the dead
+    load) along the line, dynamic (solid) and static (dashed) per component, one axes each,
+    and the DAF along the line. The dead load is a constant per station; the NetCDF has it and
+    the totals."""
+    from .plotkit import legend, line_style, new_figure, pretty_unit
+    out = {}
     # an envelope is a pair of dimensions <name>_station and <name>_component (its names are
     # checked not to clash with the run's own, docs/section-forces.md)
     names = [str(d)[:-len("_station")] for d in ds.dims if str(d).endswith("_station")
@@ -190,10 +203,11 @@ def plot_envelopes(ds, out, write) -> list:
         units = [str(u) for u in ds[f"{name}_unit"].values]
         daf = f"{name}_daf" in ds
         n = len(comps) + (1 if daf else 0)
-        fig, axes = plt.subplots(n, 1, figsize=(8, 2.6 * n), sharex=True, squeeze=False)
+        fig = new_figure(8.0, 0.8 + 2.4 * n)
+        axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
         dead = ds[f"{name}_dead"].values
         for j, c in enumerate(comps):
-            ax = axes[j, 0]
+            ax = axes[j]
             ax.plot(x, ds[f"{name}_max"].values[:, j] - dead[:, j], color="C0", lw=1.0,
                     label="dynamic max/min")
             ax.plot(x, ds[f"{name}_min"].values[:, j] - dead[:, j], color="C0", lw=1.0)
@@ -202,20 +216,19 @@ def plot_envelopes(ds, out, write) -> list:
                         ls="--", label="static max/min")
                 ax.plot(x, ds[f"{name}_static_min"].values[:, j] - dead[:, j], color="C1", lw=1.0,
                         ls="--")
-            ax.set_ylabel(f"{c} ({units[j]})")
+            ax.set_ylabel(f"{c} ({pretty_unit(units[j])})")
             ax.grid(True, lw=0.3)
             if j == 0:
                 ax.legend(fontsize=7, loc="best")
         if daf:
-            ax = axes[-1, 0]
+            ax = axes[-1]
             for j, c in enumerate(comps):
-                ax.plot(x, ds[f"{name}_daf"].values[:, j], lw=0.8, label=c)
-            ax.set_ylabel("DAF")
+                ax.plot(x, ds[f"{name}_daf"].values[:, j], lw=0.8, label=c, **line_style(j))
+            ax.set_ylabel("DAF (1)")
             ax.grid(True, lw=0.3)
-            ax.legend(fontsize=7, loc="best")
-        axes[-1, 0].set_xlabel("distance along the girder line (m)")
-        axes[0, 0].set_title(f"envelope {name}: vehicles' part (dead load removed)"
-                             + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
-        fig.tight_layout()
-        paths.append(write(fig, out / f"{name}_envelope.png"))
-    return paths
+            legend(ax, len(comps))
+        axes[-1].set_xlabel("distance along the girder line (m)")
+        fig.suptitle(f"envelope {name}: vehicles' part (dead load removed)"
+                     + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"), fontsize=11)
+        out[f"{name}_envelope"] = fig
+    return out

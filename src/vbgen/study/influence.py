@@ -196,33 +196,29 @@ class InfluenceLines:
         return buf.getvalue()
 
     def plot_png(self) -> bytes:
-        """influence.png: one panel per unit, every line against x (m from the bridge start)."""
-        import matplotlib
-
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        """influence.png: one panel per unit, every line against x (m from the bridge start),
+        distinct colours and dashes, the legend beside the axes when long. Drawn without pyplot
+        and without touching the backend (:mod:`vbgen.study.plotkit`)."""
+        from .plotkit import legend, line_style, new_figure, png_bytes
 
         groups: dict[str, list[int]] = {}
         for k, q in enumerate(self.quantities):
             groups.setdefault(q.quantity_unit, []).append(k)
-        fig, axes = plt.subplots(len(groups), 1, figsize=(8, 3.0 * len(groups) + 0.6),
-                                 sharex=True, squeeze=False)
+        wide = max(len(c) for c in groups.values()) > 6
+        fig = new_figure(9.5 if wide else 8, 3.0 * len(groups) + 0.6)
+        axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)
         for ax, (unit, cols) in zip(axes[:, 0], groups.items()):
-            for k in cols:
-                ax.plot(self.x, self.table[:, k], lw=1.0, label=self.quantities[k].name)
+            for i, k in enumerate(cols):
+                ax.plot(self.x, self.table[:, k], lw=1.0, label=self.quantities[k].name,
+                        **line_style(i))
             ax.axhline(0.0, color="0.3", lw=0.5)
             ax.set_ylabel(_PER_UNIT_LOAD[unit][2])
             ax.grid(True, lw=0.3)
-            if len(cols) <= 12:   # a longer legend would hide the lines
-                ax.legend(fontsize=7, loc="best")
+            legend(ax, len(cols))
         axes[-1, 0].set_xlabel(f"x (m from the bridge start; s = x + {self.bridge_start:g} m)")
         axes[0, 0].set_title(f"influence lines: {self.bridge_name}, lane {self.lane}, "
                              f"offset {self.offset:g} m (unit downward load)")
-        fig.tight_layout()
-        png = io.BytesIO()
-        fig.savefig(png, format="png", dpi=110)
-        plt.close(fig)
-        return png.getvalue()
+        return png_bytes(fig)
 
 
 def _signed_areas(s: np.ndarray, eta: np.ndarray) -> tuple[float, float]:

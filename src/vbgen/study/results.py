@@ -3,7 +3,7 @@
 :class:`Results` holds the time histories as an ``xarray.Dataset`` with labelled coordinates
 (variable names in docs/architecture.md and docs/scenario-format.md) and the JSON-able summary;
 :meth:`Results.write` writes ``summary.json``, ``response.nc`` (engine h5netcdf) and PNG plots
-(matplotlib, Agg backend) as one folder, whole or not at all (:mod:`vbgen.outdir`).
+(:mod:`vbgen.study.plots`) as one folder, whole or not at all (:mod:`vbgen.outdir`).
 """
 
 from __future__ import annotations
@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 
 from ..atomic import write_atomic
+from .plots import write_plots  # Results.write calls it here (tests patch this name)
 
 UNITS = {"m": ("m", "m/s", "m/s²"), "rad": ("rad", "rad/s", "rad/s²")}
 
@@ -45,6 +46,25 @@ class Results:
         """True if the run was stopped by Ctrl-C or SIGTERM (incomplete, the histories kept)."""
         return was_interrupted(self.summary)
 
+    def to_dataframe(self, variable: str | None = None):
+        """A tidy ``pandas.DataFrame`` of one variable of the dataset: a column per dimension,
+        its companion coordinates, ``value`` and ``unit``; one row per element (docs/netcdf.md).
+        ``variable`` may be left out only when the dataset has one; otherwise a ValueError
+        names them (the product of every dimension is not built)."""
+        from .views import variable_frame
+
+        return variable_frame(self.dataset, variable)
+
+    def __repr__(self) -> str:
+        from .views import results_text
+
+        return results_text(self)
+
+    def _repr_html_(self) -> str:
+        from .views import results_html
+
+        return results_html(self)
+
     def write(self, outdir, *, overwrite: bool = False, option: str = "outdir") -> list[Path]:
         """Write summary.json, response.nc and PNG plots as the folder ``outdir``; returns the
         paths.
@@ -62,13 +82,24 @@ class Results:
                          option=option)
 
     def _write_into(self, out: Path) -> list[Path]:
-        """Write the files into the (new, empty) folder ``out``."""
+        """Write the files into the (new, empty) folder ``out``: summary.json, response.nc,
+        the plots, and the copies of the inputs with their manifest (``inputs/``, which
+        ``vbgen rerun`` runs again: docs/provenance.md)."""
+        from .provenance import ATTR, copy_inputs, set_attrs
+
         paths = [out / "summary.json", out / "response.nc"]
+        prov = self.summary.get("provenance")
+        # first: an input that changed since the run was read is refused before anything
+        copy_inputs(prov, out)
         write_atomic(paths[0], json.dumps(_jsonable(self.summary), indent=2) + "\n")
-        data = self.dataset.to_netcdf(engine="h5netcdf")
+        ds = self.dataset
+        if prov and ATTR not in ds.attrs:   # a summary given its provenance after the run
+            ds = ds.copy()
+            set_attrs(ds, prov)
+        data = ds.to_netcdf(engine="h5netcdf")
         write_atomic(paths[1], bytes(data))
         paths.extend(write_plots(self.dataset, out))
-        return paths
+        return paths        # the copies of the inputs are listed in inputs/manifest.json
 
 
 def was_interrupted(summary: dict) -> bool:
@@ -91,59 +122,3 @@ def _jsonable(x):
     if isinstance(x, np.bool_):
         return bool(x)
     return x
-
-
-def write_plots(ds, out: Path) -> list[Path]:
-    """One PNG per group of histories (bridge displacement/acceleration, contact forces, vehicle
-    accelerations, body points)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    groups = [("bridge_displacement", "bridge_output", "bridge displacement"),
-              ("bridge_acceleration", "bridge_output", "bridge acceleration"),
-              ("contact_force", "contact", "contact force"),
-              ("vehicle_acceleration", "vehicle_dof", "vehicle acceleration"),
-              ("point_acceleration", "body_point", "body point acceleration")]
-    paths = []
-    t = np.asarray(ds["time"].values)
-    for var, dim, title in groups:
-        if var not in ds or ds[var].sizes.get(dim, 0) == 0:
-            continue
-        da = ds[var]
-        labels = [str(v) for v in da[dim].values]
-        fig, ax = plt.subplots(figsize=(8, 4.5))
-        for i, lab in enumerate(labels[:12]):
-            ax.plot(t, da.isel({dim: i}).values, lw=0.8, label=lab)
-        if var == "bridge_displacement" and "bridge_static_displacement" in ds:
-            st = ds["bridge_static_displacement"]
-            for i, lab in enumerate(labels[:12]):
-                ax.plot(t, st.isel({dim: i}).values, lw=0.8, ls="--", color="0.4",
-                        label="static" if i == 0 else None)
-        ax.set_xlabel("time (s)")
-        ax.set_ylabel(f"{title} ({da.attrs.get('units', '')})")
-        ax.set_title(title + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"))
-        ax.grid(True, lw=0.3)
-        if len(labels) <= 12:
-            ax.legend(fontsize=7, loc="best")
-        path = out / f"{var}.png"
-        fig.tight_layout()
-        import io
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
-        write_atomic(path, buf.getvalue())
-        paths.append(path)
-    from .force_results import plot_envelopes, plot_forces
-
-    def write(fig, path):
-        import io
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
-        write_atomic(path, buf.getvalue())
-        return path
-
-    paths += plot_forces(ds, out, write)
-    paths += plot_envelopes(ds, out, write)
-    return paths

@@ -31,15 +31,16 @@ from ..coupled.coupling import SpeedLaw, Vehicle
 # the vehicle modules a scenario may load, and the cache (moved there; imported here for the
 # functions below and for callers of the old names)
 from .modules import _cache_root, _imported_module, _selfcheck_cached, compiled_module  # noqa: F401
+from .comfort import comfort_section, resolve_comfort
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",
-            "end", "outputs", "bridge_modes", "static_run"}
+            "end", "outputs", "bridge_modes", "static_run", "comfort"}
 VEHICLE_KEYS = {"name", "vehicle", "module", "force", "parameters", "lane", "start", "offset",
                 "speed", "speed_kmh", "acceleration", "direction"}
 INTEGRATOR_KEYS = {"method", "dt", "theta", "beta", "gamma", "alpha", "load"}
 END_KEYS = {"time", "last_axle_past_bridge_end", "tail"}
 OUTPUT_KEYS = {"bridge", "points", "vehicle", "body_points", "contact_forces", "sections",
-               "reactions", "members", "links", "envelopes"}
+               "reactions", "members", "links", "envelopes", "field"}
 SOLVER_NAMES = ("fast", "reference", "modal")
 
 #: The most bridge modes ``bridge_modes`` may ask the time step to resolve (each costs three
@@ -104,6 +105,15 @@ class Scenario:
     #: The stations of the girder-line envelopes (a ForceSet, or None) and their Envelopes
     envelope_forces: Any = None
     envelopes: list = field(default_factory=list)
+    #: ``outputs.field``: the nodal displacement field at an interval (study/field_record.py)
+    field_output: Any = None
+    #: What the scenario was read from, for the run's provenance (docs/provenance.md):
+    #: {"mapping": the scenario as read, "base_dir": its folder, "files": [(role, path)] of
+    #: every input file the load read}; see :func:`_input_record`
+    inputs: dict = field(default_factory=dict)
+    #: ``comfort:``: the ISO 2631-1 comfort points, resolved on their vehicles
+    #: (vbgen.study.comfort.RunComfortPoint; docs/comfort.md)
+    comfort: list = field(default_factory=list)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -177,6 +187,7 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                                      "write description: \"what this run is for\"",
                                      key="description"))
     onode = _outputs_node(root, problems)
+    comfort_points = comfort_section(root, problems)
     if problems:
         raise InputError(problems)
 
@@ -198,6 +209,9 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
     (bridge_outputs, point_outputs, vehicle_outputs, contact_forces, forces, envelope_forces,
      envelopes) = _outputs(onode, bridge, lanes, vehicles, problems)
+    from .field_record import parse_field
+    field_output = parse_field(onode, bridge, dt, n_steps, problems)
+    comfort = resolve_comfort(comfort_points, vehicles, problems, file, root.key_line("comfort"))
     static_run = boolean(root, "static_run", problems, default=True) if root.is_map() else True
     if onode is not None and not problems:
         problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
@@ -207,11 +221,50 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     if problems:
         raise InputError(problems)
     desc = root.value.get("description", "") if root.is_map() else ""
-    return Scenario(file, base, str(desc or ""), bridge, lanes, vehicles, roughness, integ, method,
-                    solver_name, solver_options, n_steps, n_steps * dt, bridge_outputs,
-                    point_outputs, vehicle_outputs, contact_forces, static_run, chk, warnings,
-                    {"vehicles_hz": freqs, "bridge_hz": bridge_f}, forces, envelope_forces,
-                    envelopes)
+    sc = Scenario(file, base, str(desc or ""), bridge, lanes, vehicles, roughness, integ, method,
+                  solver_name, solver_options, n_steps, n_steps * dt, bridge_outputs,
+                  point_outputs, vehicle_outputs, contact_forces, static_run, chk, warnings,
+                  {"vehicles_hz": freqs, "bridge_hz": bridge_f}, forces, envelope_forces,
+                  envelopes)
+    sc.field_output = field_output
+    sc.inputs = _input_record(scenario, root, base, bridge)
+    sc.comfort = comfort
+    return sc
+
+
+def _input_record(scenario, root: Node, base: Path, bridge) -> dict:
+    """Every file this load read, for the run's provenance: the scenario file (when given as
+    one), the bridge file and the files it names (Matrix Market import), each vehicle file and
+    each vehicle module file of a ``module: {name, path}``, as (role, absolute path). Paths are
+    made absolute without resolving symbolic links, so their layout relative to each other is
+    the one the scenario's relative paths name. Called after every check passed."""
+    import os
+
+    def absolute(p) -> str:
+        return os.path.normpath(os.path.abspath(os.fspath(p)))
+
+    files: list[tuple[str, str]] = []
+    if isinstance(scenario, (str, Path)):
+        files.append(("scenario", absolute(scenario)))
+    bpath = absolute(base / str(root.value["bridge"]))
+    files.append(("bridge", bpath))
+    spec = getattr(bridge, "spec", None)
+    for attr in ("mass_path", "stiffness_path", "dof_map_path", "nodes_path", "deck_nodes_path",
+                 "transform_path"):
+        p = getattr(spec, attr, None) if spec is not None else None
+        if p is not None:      # relative to the bridge file, as the bridge file names it
+            rel = os.path.relpath(p, spec.base_dir)
+            files.append((f"bridge.{attr[:-5]}", absolute(Path(bpath).parent / rel)))
+    for k, item in enumerate(root.value.get("vehicles") or []):
+        if not isinstance(item, dict):
+            continue
+        if isinstance(item.get("vehicle"), str):
+            files.append((f"vehicles[{k}].vehicle", absolute(base / item["vehicle"])))
+        mod = item.get("module")
+        if isinstance(mod, dict) and isinstance(mod.get("path"), str):
+            files.append((f"vehicles[{k}].module",
+                          absolute(base / mod["path"] / f"{mod.get('name')}.py")))
+    return {"mapping": root.plain(), "base_dir": absolute(base), "files": files}
 
 
 def _outputs(onode: Node | None, bridge, lanes: dict, vehicles: list, problems) -> tuple:

@@ -22,6 +22,7 @@ import scipy.sparse as sp
 from numba import njit
 
 from .force_record import _one_blas_thread, _static_add
+from .netcdf import RATE_UNITS, VEHICLE_VARIABLES
 from .results import UNITS, Results, impact_factor
 
 __all__ = ["simulate", "LiftOffWarning", "CoarseStepWarning"]
@@ -105,6 +106,12 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     summary["timers"].update({"scenario": t_scenario - t_start, "setup": t_setup - t_scenario,
                               "loop": t_loop - t_setup})
     summary["warnings"] = list(sc.warnings) + lift_msgs
+    from .comfort import comfort_outputs
+    ds = comfort_outputs(sc, arr, ds, summary)        # ISO 2631-1, docs/comfort.md
+    from .netcdf import cf_variables
+    ds = cf_variables(ds)     # the comfort variables came after _dataset's CF pass
+    from .provenance import collect, record
+    record(collect(sc, solver=solver), summary, ds)   # docs/provenance.md
     return Results(ds, summary, summary["warnings"])
 
 
@@ -176,6 +183,8 @@ def _recorder(sc, system, arr):
             if erec is not None:
                 erec.record(state.t, u, v, a, forces)
     arr["_envelopes"] = erec
+    from .field_record import field_recorder
+    record_field = field_recorder(sc, nb, arr)     # outputs.field, else None
 
     def record(k, state, forces):
         _record_rows(k, state.u, state.v, state.a, nb, c_ptr, c_idx, c_val, arr["bd"],
@@ -189,6 +198,8 @@ def _recorder(sc, system, arr):
             arr["cf"][k] = np.concatenate(forces)
         if record_forces is not None:
             record_forces(k, state, forces)
+        if record_field is not None:
+            record_field(k, state.u)
 
     return record
 
@@ -233,33 +244,13 @@ def vehicle_histories(sc, arr) -> tuple[list[str], list[str], dict[str, np.ndarr
 
 def _dataset(sc, times, arr, log):
     import xarray as xr
-    outs = sc.bridge_outputs
-    vdof, vkind, vhist = vehicle_histories(sc, arr)
-    vunit = [_dof_unit(d) for d in vdof]
-    contacts = [f"{v.name}/{c}" for v in sc.vehicles for c in v.contact_names]
-    coords = {"time": ("time", times, {"units": "s", "long_name": "time"}),
-              "bridge_output": ("bridge_output", [o.name for o in outs]),
-              "bridge_output_unit": ("bridge_output", [o.unit for o in outs]),
-              "bridge_output_location": ("bridge_output", [o.label for o in outs]),
-              "vehicle_dof": ("vehicle_dof", vdof),
-              "vehicle_dof_unit": ("vehicle_dof", vunit),
-              "vehicle_dof_kind": ("vehicle_dof", vkind),
-              "contact": ("contact", contacts)}
-    bunit = outs[0].unit if outs and all(o.unit == outs[0].unit for o in outs) else "m or rad"
-    vu = vunit[0] if vunit and all(u == vunit[0] for u in vunit) else "m or rad"
-    data = {
-        "bridge_displacement": (("time", "bridge_output"), arr["bd"], {"units": bunit}),
-        "bridge_velocity": (("time", "bridge_output"), arr["bv"], {"units": bunit + "/s"}),
-        "bridge_acceleration": (("time", "bridge_output"), arr["ba"], {"units": bunit + "/s²"}),
-        "vehicle_displacement": (("time", "vehicle_dof"), vhist["vd"], {"units": vu}),
-        "vehicle_velocity": (("time", "vehicle_dof"), vhist["vv"], {"units": vu + "/s"}),
-        "vehicle_acceleration": (("time", "vehicle_dof"), vhist["va"], {"units": vu + "/s²"}),
-        "contact_force": (("time", "contact"), arr["cf"],
-                          {"units": "N", "long_name": "total contact force, positive pressing on the road"}),
-    }
-    if sc.static_run and outs:
-        data["bridge_static_displacement"] = (("time", "bridge_output"), arr["bs"],
-                                              {"units": bunit, "long_name": "static companion run"})
+    coords = {"time": ("time", times, {"units": "s", "long_name": "time"})}
+    data: dict = {}
+    _bridge_variables(sc, arr, data, coords)
+    _vehicle_variables(sc, arr, data, coords)
+    coords["contact"] = ("contact", [f"{v.name}/{c}" for v in sc.vehicles for c in v.contact_names])
+    data["contact_force"] = (("time", "contact"), arr["cf"], {
+        "units": "N", "long_name": "total contact force, positive pressing on the road"})
     if sc.point_outputs:
         pts = sc.point_outputs
         voff = np.cumsum([0] + [v.nv for v in sc.vehicles])
@@ -278,11 +269,65 @@ def _dataset(sc, times, arr, log):
     from .force_results import envelope_data, force_data
     force_data(sc, arr, data, coords)
     envelope_data(sc, arr.get("_envelopes"), data, coords)
+    from .positions import position_data
+    position_data(sc, times, data, coords)   # vehicle positions, deck ends, static contact forces
+    from .field_record import field_data
+    field_data(sc, arr, data, coords)   # outputs.field: the nodal displacement field
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({"complete": int(log.complete), "stop_reason": log.stop_reason,
                      "scenario": sc.file, "integrator": sc.method, "dt": sc.integrator.dt,
                      "solver": sc.solver, "conventions": "vbgen docs/conventions.md (Z up, SI)"})
-    return ds
+    from .netcdf import cf_finish
+    return cf_finish(ds, title=f"vbgen run: {sc.description or sc.file}",
+                     writer=f"vbgen.simulate({sc.file})")
+
+
+def _split(n: int, rotation: list[bool]) -> tuple[np.ndarray, np.ndarray]:
+    """(columns of the translations, columns of the rotations) of n labels."""
+    rot = np.asarray(rotation, dtype=bool).reshape(n)
+    return np.flatnonzero(~rot), np.flatnonzero(rot)
+
+
+def _bridge_variables(sc, arr, data: dict, coords: dict) -> None:
+    """Bridge outputs in m over ``bridge_output`` (always there, maybe empty) and in rad over
+    ``bridge_rotation_output`` (only when some are rotations): one unit per variable, as CF
+    wants (docs/netcdf.md)."""
+    outs = sc.bridge_outputs
+    tr, rot = _split(len(outs), [o.unit == "rad" for o in outs])
+    for cols, dim, unit, names in (
+            (tr, "bridge_output", "m", ("bridge_displacement", "bridge_velocity",
+                                        "bridge_acceleration", "bridge_static_displacement")),
+            (rot, "bridge_rotation_output", "rad", ("bridge_rotation", "bridge_angular_velocity",
+                                                    "bridge_angular_acceleration",
+                                                    "bridge_static_rotation"))):
+        if dim != "bridge_output" and not len(cols):
+            continue
+        coords[dim] = (dim, [outs[j].name for j in cols])
+        coords[f"{dim}_unit"] = (dim, [outs[j].unit for j in cols])
+        coords[f"{dim}_location"] = (dim, [outs[j].label for j in cols])
+        units = (unit, *RATE_UNITS[unit][1:], unit)
+        for var, key, u in zip(names, ("bd", "bv", "ba", "bs"), units):
+            if key == "bs" and not (sc.static_run and len(cols)):
+                continue
+            data[var] = (("time", dim), arr[key][:, cols], {"units": u})
+
+
+def _vehicle_variables(sc, arr, data: dict, coords: dict) -> None:
+    """Every body DOF (:func:`vehicle_histories`): translations in m over ``vehicle_dof``
+    (always there), rotations (roll, pitch, yaw) in rad over ``vehicle_rotation_dof`` (only
+    when a vehicle has some), each with its ``_unit`` and ``_kind`` coordinates."""
+    vdof, vkind, vhist = vehicle_histories(sc, arr)
+    tr, rot = _split(len(vdof), [_dof_unit(d) == "rad" for d in vdof])
+    for cols, dim, unit in ((tr, "vehicle_dof", "m"), (rot, "vehicle_rotation_dof", "rad")):
+        if dim != "vehicle_dof" and not len(cols):
+            continue
+        coords[dim] = (dim, [vdof[j] for j in cols])
+        coords[f"{dim}_unit"] = (dim, [unit] * len(cols))
+        coords[f"{dim}_kind"] = (dim, [vkind[j] for j in cols])
+        for q, key, u in zip(("displacement", "velocity", "acceleration"), ("vd", "vv", "va"),
+                             RATE_UNITS[unit]):
+            var = VEHICLE_VARIABLES[q][0 if unit == "m" else 1]
+            data[var] = (("time", dim), vhist[key][:, cols], {"units": u})
 
 
 def _summary(sc, times, arr, log, lin, wall):

@@ -43,13 +43,13 @@ from typing import Any, Callable, Iterator
 from ..atomic import write_atomic
 from ..errors import InputError, Problem, ProblemCollector, VbgenError
 from ..outdir import check, open_resumable, staged
-from ..validate import is_number, number, unknown_keys, vector
+from ..validate import is_number, number, unknown_keys
 from ..yamlio import Node, load_yaml
+# comfort points are read the same way in a sweep and in a scenario (vbgen.study.comfort)
+from .comfort import COMFORT_KEYS, ComfortPoint, parse_comfort  # noqa: F401
 
 #: Top-level keys of a sweep file.
 SWEEP_KEYS = ("description", "scenario", "base_dir", "axes", "zip", "retries", "comfort")
-#: Keys of a comfort point (``comfort:`` entries).
-COMFORT_KEYS = ("name", "body", "at", "offset_from_cg", "axis", "vehicle")
 #: Shortcut axes and the scenario field each one sets (docs/sweeps.md). ``speeds`` is in m/s
 #: and removes a vehicle's ``speed_kmh``; ``speeds_kmh`` the other way round.
 SHORTCUTS = {
@@ -186,19 +186,6 @@ class Axis:
     paths: tuple[tuple[Token, ...], ...]
     values: tuple[Any, ...]
     remove: tuple[tuple[Token, ...], ...] = ()   # paths deleted when set (speed vs speed_kmh)
-
-
-@dataclass(frozen=True)
-class ComfortPoint:
-    """A point on a vehicle body whose ISO 2631-1 metrics each run reports: ``at`` in the
-    vehicle frame or ``offset_from_cg`` from the body's CG (m), exactly one of them."""
-
-    name: str
-    body: str
-    at: tuple[float, float, float] | None = None
-    axis: str = "z"
-    vehicle: str | None = None
-    offset_from_cg: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -376,56 +363,9 @@ def _parse_axis(key: str, node: Node, base: dict, base_dir: str,
 
 
 def _parse_comfort(node: Node, problems: ProblemCollector) -> list[ComfortPoint]:
-    points: list[ComfortPoint] = []
-    if not node.is_list():
-        problems.add(node.line, node.path, "comfort must be a list of points",
-                     "write e.g. comfort: [{name: driver, body: tractor, at: [0.8, 0.5, 1.9]}]")
-        return points
-    names = set()
-    for item in node.elements():
-        if not item.is_map():
-            problems.add(item.line, item.path, "a comfort point must be a mapping",
-                         "give name, body, at (or offset_from_cg) and optionally axis, vehicle")
-            continue
-        value = _plain(item.value)
-        unknown_keys(item, COMFORT_KEYS, problems.problems, "a comfort point")
-        name, body = value.get("name"), value.get("body")
-        axis = value.get("axis", "z")
-        ok = True
-        if not isinstance(name, str) or not name or name in names:
-            problems.add(item.line, item.path, "each comfort point needs a unique name",
-                         "add name: driver (letters, digits, _)")
-            ok = False
-        if not isinstance(body, str) or not body:
-            problems.add(item.line, item.path, "a comfort point needs the body it sits on",
-                         "add body: NAME (a body of the vehicle file)")
-            ok = False
-        # the point: at (vehicle frame, like every 'at' of a vehicle file) or offset_from_cg
-        keys = [k for k in ("at", "offset_from_cg") if k in value]
-        if len(keys) != 1:
-            both = len(keys) == 2
-            problems.add(item.key_line("offset_from_cg") if both else item.line,
-                         item.child_path("offset_from_cg") if both else item.path,
-                         "a comfort point has both 'at' and 'offset_from_cg'" if both else
-                         "a comfort point has no position",
-                         ("keep one: " if both else "add one: ") + "at: [x, y, z] is the point "
-                         "in the vehicle frame (m, like every 'at' of the vehicle file); "
-                         "offset_from_cg: [dx, dy, dz] is its offset from the body's CG")
-            ok = False
-        else:
-            xyz = vector(item.get(keys[0]), 3, problems.problems, f"'{keys[0]}'",
-                         example=f"[x, y, z] in m, e.g. {keys[0]}: [0.8, 0.5, 1.9]")
-            ok = ok and xyz is not None
-        if axis not in ("x", "y", "z"):
-            problems.add(item.key_line("axis"), item.child_path("axis"),
-                         f"axis must be x, y or z (got {axis!r})",
-                         "z is vertical (Wk); x, y horizontal (Wd)")
-            ok = False
-        if ok:
-            names.add(name)
-            points.append(ComfortPoint(name, body, axis=axis, vehicle=value.get("vehicle"),
-                                       **{keys[0]: xyz}))
-    return points
+    """The sweep's ``comfort:`` points (:func:`vbgen.study.comfort.parse_comfort`; a point
+    without ``axis`` is vertical)."""
+    return parse_comfort(node, problems.problems, default_axis="z")
 
 
 def load_sweep(path: str | Path) -> SweepSpec:
@@ -892,12 +832,15 @@ def _one_thread_on_workers() -> None:
 
 
 def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
-                comfort_points: tuple[ComfortPoint, ...] = ()) -> dict:
+                comfort_points: tuple[ComfortPoint, ...] = (), run_info: dict | None = None
+                ) -> dict:
     """Run one scenario and return what the client stores: summary, NetCDF bytes, extracts.
 
     Runs on a worker. Exceptions propagate, so Dask retries the run and finally reports it.
     Warnings the run raises (a coarse time step, lift-off) are collected, once each, into the
-    run's record instead of being printed by every worker.
+    run's record instead of being printed by every worker. ``run_info`` (the sweep part of the
+    provenance, :func:`vbgen.study.provenance.sweep_info`) labels the stored dataset with its
+    ``run`` dimension and goes into the run's provenance (:func:`_label_run`).
     """
     import warnings
 
@@ -910,13 +853,35 @@ def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
     messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     summary = _plain(getattr(results, "summary", None) or {})
     dataset = getattr(results, "dataset", None)
+    contacts = contact_statistics(dataset)
+    comfort = (_comfort_of(dataset, comfort_points) if dataset is not None and comfort_points
+               else {})
+    if run_info is not None:
+        dataset = _label_run(run_fn, summary, dataset, run_info)
     netcdf = netcdf_format = None
     if dataset is not None:
         netcdf, netcdf_format = dataset_bytes(dataset)
-    return {"summary": summary, "netcdf": netcdf, "contacts": contact_statistics(dataset),
-            "comfort": _comfort_of(dataset, comfort_points) if dataset is not None and
-            comfort_points else {}, "elapsed_s": elapsed, "warnings": messages,
-            "netcdf_format": netcdf_format}
+    return {"summary": summary, "netcdf": netcdf, "contacts": contacts, "comfort": comfort,
+            "elapsed_s": elapsed, "warnings": messages, "netcdf_format": netcdf_format}
+
+
+def _label_run(run_fn: RunFn, summary: dict, dataset: Any, run_info: dict) -> Any:
+    """The run's provenance (in ``summary``, in place) given the sweep's part and the run
+    function, and its dataset given the ``run`` dimension with its id and axis values
+    (docs/provenance.md)."""
+    from .provenance import RUN_FUNCTIONS, label_run, set_attrs
+
+    prov = summary.get("provenance")
+    if isinstance(prov, dict):
+        prov["sweep"] = run_info
+        name = f"{getattr(run_fn, '__module__', '')}:{getattr(run_fn, '__qualname__', '')}"
+        prov["run_function"] = name if name in RUN_FUNCTIONS else f"{name} (not vbgen's)"
+    if dataset is None:
+        return None
+    dataset = label_run(dataset, run_info["run_id"], run_info["inputs"], run_info["index"])
+    if isinstance(prov, dict):
+        set_attrs(dataset, prov)
+    return dataset
 
 
 def _fits_netcdf3(dataset: Any) -> bool:
@@ -1002,9 +967,12 @@ def _store_run(outdir: Path, run: RunSpec, payload: dict) -> dict:
 
 
 def _write_run_files(folder: Path, run: RunSpec, payload: dict) -> dict:
+    from .provenance import copy_inputs
+
+    summary = payload.get("summary") or {}
+    copy_inputs(summary.get("provenance"), folder)   # inputs/: what `vbgen rerun` runs again
     if payload.get("netcdf") is not None:
         write_atomic(folder / "response.nc", payload["netcdf"])
-    summary = payload.get("summary") or {}
     _write_json(folder / "summary.json", summary)
     # complete only when the run says so: a summary without "complete": true (a run function
     # of the user's that does not say) is never reported as a complete run
@@ -1263,8 +1231,18 @@ def run_sweep(sweep: SweepSpec | str | Path, outdir: str | Path, *, run_fn: RunF
 
 
 def _write_sweep_json(outdir: Path, spec: SweepSpec, runs: list[RunSpec]) -> None:
+    import platform
+
+    from .provenance import sweep_info, versions
+
+    # what made the sweep (each run's own provenance is in its summary.json)
+    made = {k: v for k, v in sweep_info(spec.file, "", 0, {}, base_file=spec.base_file).items()
+            if k not in ("run_id", "index", "inputs")}
+    made.update(versions=versions(), python=platform.python_version(),
+                platform=platform.platform())
     _write_json(outdir / "sweep.json", {
         "file": spec.file, "description": spec.description, "base_dir": spec.base_dir,
+        "provenance": made,
         "axes": [{"key": a.key, "label": a.label, "values": list(a.values),
                   "paths": [format_path(p) for p in a.paths]} for a in spec.axes],
         "zip": [[spec.axes[i].key for i in g] for g in spec.groups if len(g) > 1],
@@ -1286,9 +1264,12 @@ def _run_all(client, todo, spec, run_fn, retries, outdir, records, bar, runs,
     """
     from distributed import wait
 
+    from .provenance import sweep_info
+
     futures = {}
     for r in todo:
-        fut = client.submit(execute_run, run_fn, r.scenario, spec.base_dir, spec.comfort,
+        info = sweep_info(spec.file, r.run_id, r.index, r.inputs, base_file=spec.base_file)
+        fut = client.submit(execute_run, run_fn, r.scenario, spec.base_dir, spec.comfort, info,
                             key=f"vbgen-run-{r.run_id}-{time.time_ns()}", retries=retries,
                             pure=False)
         futures[fut] = r
@@ -1554,28 +1535,23 @@ def _write_stat_tables(outdir: Path, stats: dict) -> None:
 
 
 def write_plots(outdir: Path, stats: dict) -> list[Path]:
-    """PNG plots of the statistics (matplotlib Agg), written atomically; returns their paths."""
-    import io
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """PNG plots of the statistics, written atomically; returns their paths. Drawn without
+    pyplot and without touching the backend (:mod:`vbgen.study.plotkit`), so a notebook keeps
+    its own and Dask workers may plot."""
+    from .plotkit import legend, line_style, new_figure, png_bytes, pretty_unit, sci_y
 
     written: list[Path] = []
     folder = Path(outdir) / "plots"
 
     def save(fig, name: str) -> None:
-        buf = io.BytesIO()
-        fig.savefig(buf, format="png", dpi=110)
-        plt.close(fig)
-        write_atomic(folder / name, buf.getvalue())
+        write_atomic(folder / name, png_bytes(fig))
         written.append(folder / name)
 
     sp = stats.get("speed_axis")
     if stats["daf"]:
         names = list(stats["daf"])
-        fig, ax = plt.subplots(figsize=(max(5, 1.2 * len(names) + 2), 4))
+        fig = new_figure(max(5, 1.2 * len(names) + 2), 4)
+        ax = fig.subplots()
         means = [stats["daf"][n]["mean"] for n in names]
         stds = [stats["daf"][n]["std"] or 0.0 for n in names]
         p95 = [stats["daf"][n]["p95"] for n in names]
@@ -1586,33 +1562,37 @@ def write_plots(outdir: Path, stats: dict) -> list[Path]:
         ax.set_ylabel("DAF = 1 + I (eq. 37)")
         ax.set_title("Dynamic amplification per output point")
         ax.legend()
-        fig.tight_layout()
         save(fig, "daf.png")
     if stats["max_vs_speed"] and sp:
         names = list(stats["max_vs_speed"])
-        fig, axes = plt.subplots(len(names), 1, figsize=(6, 2.4 * len(names)), squeeze=False)
+        fig = new_figure(6, 0.4 + 2.4 * len(names))
+        axes = fig.subplots(len(names), 1, squeeze=False)
         for ax, name in zip(axes[:, 0], names):
             m = stats["max_vs_speed"][name]
             ax.plot(m["speeds"], m["mean"], "o-", label="mean over runs")
             ax.fill_between(m["speeds"], m["min"], m["max"], alpha=0.25, label="min–max")
-            ax.set_ylabel(f"max |{name}| ({m['unit']})")
-        axes[-1, 0].set_xlabel(f"{sp['column']} ({sp['unit']})")
+            ax.set_ylabel(f"max |{name}| ({pretty_unit(m['unit'])})")
+            sci_y(ax)
+        axes[-1, 0].set_xlabel(f"{sp['column']} ({pretty_unit(sp['unit'])})")
         axes[0, 0].legend()
-        fig.tight_layout()
         save(fig, "max_vs_speed.png")
     if stats["contact_envelopes"] and sp:
-        fig, ax = plt.subplots(figsize=(6, 4))
-        for name, e in stats["contact_envelopes"].items():
+        envelopes = stats["contact_envelopes"]
+        fig = new_figure(6 if len(envelopes) <= 6 else 8.5, 4)
+        ax = fig.subplots()
+        # one colour per contact (tab10, then dashed ...): max ▲ solid, min ▼ thin
+        for i, (name, e) in enumerate(envelopes.items()):
             by = e.get("by_speed") or {}
             s = [float(k) for k in by]
-            line, = ax.plot(s, [by[k]["max"] for k in by], "^-", label=f"{name} max")
-            ax.plot(s, [by[k]["min"] for k in by], "v--", color=line.get_color(),
-                    label=f"{name} min")
+            style = line_style(i)
+            ax.plot(s, [by[k]["max"] for k in by], marker="^", label=f"{name}", **style)
+            ax.plot(s, [by[k]["min"] for k in by], marker="v", lw=0.8, color=style["color"],
+                    ls=style["ls"])
         ax.axhline(0.0, color="k", lw=0.8)
-        ax.set_xlabel(f"{sp['column']} ({sp['unit']})")
-        ax.set_ylabel("contact force (N, + pressing)")
-        ax.set_title("Contact-force envelopes (below 0: lift-off)")
-        ax.legend(fontsize="small")
-        fig.tight_layout()
+        ax.set_xlabel(f"{sp['column']} ({pretty_unit(sp['unit'])})")
+        ax.set_ylabel("contact force (N)")
+        ax.set_title("Contact-force envelopes, + pressing (▲ max, ▼ min; below 0: lift-off)",
+                     fontsize=9)
+        legend(ax, len(envelopes))
         save(fig, "contact_envelope.png")
     return written

@@ -108,6 +108,36 @@ class CompileResult:
             lines.append(f"  module {self.write.path}: {self.write.status}")
         return "\n".join(lines)
 
+    def _facts(self) -> list[tuple[str, str]]:
+        """(label, value) pairs of :meth:`__repr__` and :meth:`_repr_html_`."""
+        b = self.blocks
+        facts = [("source", str(self.source)), (f"DOFs ({b.nv})", ", ".join(b.dof_names)),
+                 (f"contacts ({b.nc})", ", ".join(f"{n} ({t})" for n, t in
+                                                  zip(b.contact_names, b.contact_track))),
+                 (f"parameters ({len(b.param_names)})", ", ".join(
+                     f"{n} = {v:g}" for n, v in zip(b.param_names, b.param_defaults))),
+                 ("natural frequencies on rigid ground (Hz)", ", ".join(
+                     f"{f:.3f}" for f in self.frequencies_hz)),
+                 ("static contact forces (kN)", ", ".join(
+                     f"{f / 1e3:.2f}" for f in self.static_forces))]
+        if self.write is not None:
+            facts.append(("module", f"{self.write.path} ({self.write.status})"))
+        return facts
+
+    def __repr__(self) -> str:
+        b = self.blocks
+        freqs = ", ".join(f"{f:.3g}" for f in self.frequencies_hz[:4])
+        more = ", ..." if len(self.frequencies_hz) > 4 else ""
+        return (f"CompileResult(vehicle {b.name!r} from {self.source!r}: {b.nv} DOFs, "
+                f"{b.nc} contacts, {len(b.param_names)} parameters, f = {freqs}{more} Hz)")
+
+    def _repr_html_(self) -> str:
+        import html
+        rows = "".join(f"<tr><th style='text-align:left'>{html.escape(k)}</th>"
+                       f"<td>{html.escape(v)}</td></tr>" for k, v in self._facts())
+        return (f"<div><b>compiled vehicle</b> {html.escape(self.blocks.name)}"
+                f"<table>{rows}</table></div>")
+
 
 #: A static tyre force at or below this fraction of the vehicle's weight counts as zero.
 ZERO_FORCE_FRACTION = 1e-9
