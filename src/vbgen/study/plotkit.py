@@ -90,6 +90,9 @@ def sci_y(ax) -> None:
     """Tick labels of the y axis with a common power of ten (×10⁻⁴ over the axis) for values
     below 10⁻³ or above 10⁴, so a displacement in m reads 1.5 rather than 0.00015."""
     ax.ticklabel_format(axis="y", style="sci", scilimits=(-3, 4), useMathText=True)
+    # the power of ten sits above the y axis, right-aligned, clear of a top position axis
+    ax.yaxis.get_offset_text().set_horizontalalignment("right")
+    ax.yaxis.get_offset_text().set_x(-0.01)
 
 
 def legend(ax, n: int) -> None:
@@ -189,6 +192,11 @@ def position_axis(ax, ds):
     ax.set_xlim(t[0], t[-1])   # the map is known on the run's times only
     sec = ax.secondary_xaxis("top", functions=(forward, inverse))
     name = str(ds["vehicle"].values[i])
+    # ticks only inside the stations the run covers: outside, the inverse map is clamped and
+    # every tick beyond the end would be drawn on the axis's last point
+    from matplotlib.ticker import MaxNLocator
+    lo, hi = float(np.min(p)), float(np.max(p))
+    sec.set_xticks([s for s in MaxNLocator(nbins=10).tick_values(lo, hi) if lo <= s <= hi])
     sec.set_xlabel(f"{name}: front contact at lane station s (m)", fontsize=8)
     sec.tick_params(labelsize=7)
     return sec
