@@ -101,27 +101,8 @@ def test_coarse_step_warns_and_default_step_is_fine():
     assert 1 / (40 * f1) < res.summary["dt"] <= 1 / (20 * f1)  # Wilson: 1 % period error ≈ T/21
 
 
-def test_nan_during_run_keeps_results_marked_incomplete(tmp_path, monkeypatch):
+def test_nan_during_run_keeps_results_marked_incomplete(tmp_path, nan_after_02s):
     """A fault (NaN) in the middle of a run: stop, name step and time, keep what was done."""
-    import vbgen.coupled.coupling as coupling
-    import vbgen.coupled.fused as fused
-    original = coupling.Vehicle._contact_state
-    compiled = fused.FleetKinematics.__call__
-
-    def poisoned(self, t):
-        cs = original(self, t)
-        if t > 0.2:
-            cs.r[:] = np.nan
-        return cs
-
-    def poisoned_compiled(self, t, k):      # the same fault where the kinematics are compiled
-        status = compiled(self, t, k)
-        if t > 0.2:
-            nct = self.fleet.nct
-            self.fleet.r[k * nct: (k + 1) * nct] = np.nan      # the roughness of slot k
-        return status
-    monkeypatch.setattr(coupling.Vehicle, "_contact_state", poisoned)
-    monkeypatch.setattr(fused.FleetKinematics, "__call__", poisoned_compiled)
     res = quiet(vbgen.simulate, sm_scenario(), base_dir=SM, progress=False)
     assert not res.complete and "step" in res.summary["error"] and "t = " in res.summary["error"]
     t = res.dataset["time"].values

@@ -211,28 +211,9 @@ def test_comfort_must_be_a_list_and_names_unique_and_several_vehicles_need_a_nam
     assert "several vehicles (other, mass)" in str(exc.value) and "add vehicle:" in str(exc.value)
 
 
-def test_an_incomplete_run_reports_no_comfort_as_if_complete(monkeypatch, tmp_path):
+def test_an_incomplete_run_reports_no_comfort_as_if_complete(nan_after_02s, tmp_path):
     """The NaN fault of tests/study/test_simulate.py at t > 0.2 s: the entry says incomplete
     and why, the dataset holds NaN and comfort_complete = 0."""
-    import vbgen.coupled.coupling as coupling
-    import vbgen.coupled.fused as fused
-    original = coupling.Vehicle._contact_state
-    compiled = fused.FleetKinematics.__call__
-
-    def poisoned(self, t):
-        cs = original(self, t)
-        if t > 0.2:
-            cs.r[:] = np.nan
-        return cs
-
-    def poisoned_compiled(self, t, k):
-        status = compiled(self, t, k)
-        if t > 0.2:
-            nct = self.fleet.nct
-            self.fleet.r[k * nct: (k + 1) * nct] = np.nan
-        return status
-    monkeypatch.setattr(coupling.Vehicle, "_contact_state", poisoned)
-    monkeypatch.setattr(fused.FleetKinematics, "__call__", poisoned_compiled)
     path = sm_file(tmp_path, "  - {name: seat, body: mass, at: [0.0, 0.0, 1.0]}\n")
     res = quiet(vbgen.simulate, path, progress=False)
     assert not res.complete

@@ -24,8 +24,6 @@ series or a time series opens as one item that ParaView steps through (docs/vtk-
 
 from __future__ import annotations
 
-import csv
-import io
 from pathlib import Path
 from xml.sax.saxutils import quoteattr
 
@@ -173,11 +171,9 @@ def mode_signs(model, shapes: np.ndarray) -> np.ndarray:
 
 
 def _csv(header: list[str], rows) -> str:
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(header)
-    w.writerows(rows)
-    return buf.getvalue()
+    """CSV text (the Matrix Market export's writer: ids with commas or quotes are quoted)."""
+    from .mtx import _csv_text
+    return _csv_text(header, rows)
 
 
 def write_mesh(model, folder) -> list[Path]:
