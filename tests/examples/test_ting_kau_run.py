@@ -231,6 +231,10 @@ def _check_force_tables(out, summ, stored):
     with xr.open_dataset(out / "runs" / run_id / "response.nc", engine="h5netcdf") as ds:
         ds = without_run(ds.load())     # a sweep run's file has a length-1 run dimension
     assert ds.attrs["Conventions"].startswith("CF-")
+    # the figures' position axis: the first truck's front contact moves at the run's speed
+    pos = ds["vehicle_position"].isel(vehicle=0).values
+    speed = np.diff(pos) / np.diff(ds["time"].values)
+    np.testing.assert_allclose(speed, 40 / 3.6, rtol=1e-9)
     rows = list(csv.DictReader((out / "forces.csv").open()))
     assert [r["key"] for r in rows] == list(cs.FORCE_ROWS)
     for r in rows:

@@ -290,6 +290,9 @@ class _Histories:
     vehicle_acceleration: Any
     contacts: list
     contact_force: Any
+    #: the vehicles' lane positions and the deck's ends (``vehicle_position`` with its
+    #: coordinates, :mod:`vbgen.study.positions`), for the figures' position axis; None if absent
+    positions: Any = None
 
 
 def _case_histories(src, base: StudyBase) -> _Histories:
@@ -310,7 +313,8 @@ def _case_histories(src, base: StudyBase) -> _Histories:
         np.asarray(src["time"].values), names, bd[:, cols], ba[:, cols], bs[:, cols],
         vdofs, vd, dof_table(src, "acceleration")[1],
         [str(x) for x in src["contact"].values],
-        np.asarray(src["contact_force"].values))
+        np.asarray(src["contact_force"].values),
+        src[["vehicle_position"]] if "vehicle_position" in src else None)
 
 
 def _case_dataset(h: _Histories, base: StudyBase, forces: _Forces | None = None):
@@ -347,6 +351,8 @@ def _case_dataset(h: _Histories, base: StudyBase, forces: _Forces | None = None)
                 ds[var] = (("time", d), np.asarray(a)[:, cols], {"units": u})
     if base.contact_forces:
         ds["contact_force"] = (("time", "contact"), h.contact_force, {"units": "N"})
+    if h.positions is not None:      # the figures' position axis and deck lines
+        ds = ds.merge(h.positions.drop_vars(["contact_x", "contact_axle"], errors="ignore"))
     return cf_finish(_with_forces(ds, forces), title="vbgen case study run",
                      writer="vbgen.study.casestudy.run_scenario")
 
