@@ -49,6 +49,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--patch-length", type=float, help="tyre-patch moving-average length (m)")
     parser.add_argument("--average-of", type=int, help="average this many realisations")
     parser.add_argument("--format", choices=("csv", "netcdf"), default="csv")
+    parser.add_argument("--deck", type=float, nargs=2, metavar=("START", "END"),
+                        help="lane stations (m) of the bridge start and end, for events placed "
+                             "with from_bridge_end and for limit_to (a scenario takes them "
+                             "from its lanes)")
 
 
 def _block_from_args(args: argparse.Namespace):
@@ -139,9 +143,9 @@ def run(args: argparse.Namespace) -> int:
         problems.extend(_on_the_command_line(p, args) for p in exc.problems)
     if problems:
         raise InputError(problems)
-    profile = build_profile(spec)
+    profile = build_profile(spec, tuple(args.deck) if args.deck else None)
     data_name, data = _profile_data(profile, args.format)
-    png = _psd_plot(profile)
+    png = _psd_plot(profile) if profile.parts is None else _composed_plot(profile)
 
     def write(folder: Path) -> list[Path]:
         write_atomic(folder / data_name, data)
@@ -223,6 +227,45 @@ def _psd_plot(profile) -> bytes:
     return png_bytes(fig)
 
 
+def _composed_plot(profile) -> bytes:
+    """PNG of a composed profile (events, a measured file, a window): r over s of both tracks
+    with each event's extent shaded and named, and r'' below (what the contact feels)."""
+    from ..study.plotkit import new_figure, png_bytes
+
+    s, left, right = profile.grid()
+    fig = new_figure(10, 7)
+    ax_r, ax_d2 = fig.subplots(2, 1, sharex=True)
+    ax_r.plot(s, left * 1e3, lw=0.6, label="left")
+    ax_r.plot(s, right * 1e3, lw=0.6, ls="--", label="right")
+    parts = profile.parts
+    for ev, x0 in parts.events:
+        lo, hi = ev.extent(x0, profile.length)
+        if hi - lo < 0.9 * profile.length:
+            ax_r.axvspan(lo, hi, color="tab:orange", alpha=0.25)
+            ax_r.annotate(ev.label(), (0.5 * (lo + hi), 0.98),
+                          xycoords=("data", "axes fraction"), ha="left", va="top", fontsize=7,
+                          rotation=90)
+    if parts.deck is not None:
+        for end in parts.deck:
+            ax_r.axvline(end, color="k", lw=0.5)
+    for track, y in (("left", 0), ("right", 1)):
+        ax_d2.plot(s, profile.table[y, :s.size, 2], lw=0.5, label=track)
+    title = "road profile"
+    if profile.spec.psd != "smooth":
+        title += f": random psd={profile.spec.psd}, seed {profile.spec.seed}"
+    if parts.measured is not None:
+        title += f", measured {parts.measured.path}"
+    if parts.limit_to != "everywhere":
+        title += f", random and measured parts on the {parts.limit_to} only"
+    ax_r.set_title(title)
+    ax_r.set_ylabel("r (mm, positive up)")
+    ax_r.legend(loc="lower right")
+    ax_d2.set_xlabel("lane station s (m)")
+    ax_d2.set_ylabel("r'' (1/m)")
+    ax_d2.legend(loc="lower right")
+    return png_bytes(fig)
+
+
 def _print_summary(profile) -> None:
     """Grid, band and A_r; RMS of both tracks against the target's; the interpolation bound."""
     import numpy as np
@@ -231,6 +274,10 @@ def _print_summary(profile) -> None:
     _, left, right = profile.grid()
     lo, hi = spec.generated_band()
     bounds = profile.error_bound()
+    if profile.parts is not None:
+        names = ", ".join(ev.label() + f" at {x0:g} m" for ev, x0 in profile.parts.events)
+        print(f"  composed profile over {profile.length:g} m, table spacing {profile.h:.4g} m"
+              + (f"; events: {names}" if names else ""))
     print(f"  {spec.points} points over {spec.length:g} m, band [{lo:g}, {hi:g}] cycle/m, "
           f"A_r = {spec.Ar:.4g} m³/cycle")
     nn = np.geomspace(lo, hi, 4001)

@@ -38,6 +38,7 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from ..errors import SimulationError
+from .contact import MAX_ITERATIONS, MODELS, UnilateralContact
 from .fleet import Fleet, _contact_forces, _finite
 from .fused import EXTEND, NON_FINITE, CoupledStep, FleetKinematics
 from ..solve.integrators import HistoryProducts, State
@@ -664,12 +665,15 @@ class RunLog:
     steps_done: int = 0
     lift_off: list = field(default_factory=list)  # (t, vehicle, contact, force N)
     timers: dict = field(default_factory=dict)
+    #: The unilateral contact's summary (docs/contact.md; empty for the linear model)
+    contact: dict = field(default_factory=dict)
 
 
 def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         record: Callable | None = None, progress: Callable | None = None,
         warn: Callable | None = None, compiled_step: bool = True,
-        size_limit: float | None = None) -> RunLog:
+        size_limit: float | None = None, contact: str = "linear",
+        max_iterations: int = MAX_ITERATIONS) -> RunLog:
     """Integrate the coupled system ``n_steps`` steps of ``integ.dt`` from t0.
 
     ``solver`` is set up here with the integrator's coefficients (and told the lane DOFs).
@@ -706,17 +710,25 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     substitutions) and the vehicles' part on two threads (``overlapped_steps`` counts those
     steps), and the next step's contact kinematics beside its back substitution (their time is
     then in ``solve`` as well).
+
+    ``contact``: "linear" (the paper's, the default) or "unilateral": a tyre whose total force
+    would turn tensile leaves the road and lands again when it penetrates, each step solved
+    again until its set of tyres in contact settles (at most ``max_iterations`` solves, else
+    the run stops incomplete); ``RunLog.contact`` then holds the events and iteration counts
+    (vbgen.coupled.contact, docs/contact.md).
     """
     log = RunLog()
     state, products, fleets = _set_up(system, integ, solver, t0)
-    forces_at = _forces_recorder(system, fleets, log, warn)
     plan = integ.plan(t0)
+    uni = _unilateral(contact, system, solver, fleets, integ, plan, max_iterations)
+    forces_at = _forces_recorder(system, fleets, log, None if uni else warn, uni)
     if record:
         record(0, state, forces_at(state, plan.t_eval))
     acc = [0.0, 0.0, 0.0]       # the rhs, update and record timers, kept by an interrupt
     t_loop = time.perf_counter()
     loop = _Loop(system, integ, solver, fleets, products, t0, n_steps,
                  compiled_step and plan.load_times == (plan.t_eval,))
+    loop.contact = uni
     limits = divergence_limits(system, integ.dt, size_limit)
     try:
         _steps(loop, state, plan, log, limits, record, forces_at, progress, acc)
@@ -731,7 +743,24 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
             raise
         _stop_interrupted(log, t0, integ.dt)
     log.timers = loop.timers(time.perf_counter() - t_loop, *acc)
+    if uni is not None:
+        log.contact = uni.summary()
+        log.timers["contact_check"] = uni.t_check
     return log
+
+
+def _unilateral(contact: str, system, solver, fleets, integ, plan, max_iterations):
+    """The run's :class:`~vbgen.coupled.contact.UnilateralContact`, or None for "linear"."""
+    if contact == "linear":
+        return None
+    if contact != "unilateral":
+        raise ValueError(f"contact must be one of {', '.join(MODELS)}, not {contact!r}")
+    if plan.load_times != (plan.t_eval,):
+        raise ValueError("contact: unilateral needs the load at the evaluation time only "
+                         "(an integrator load interpolated between times is not supported)")
+    if max_iterations < 1:
+        raise ValueError(f"max_iterations must be at least 1, got {max_iterations}")
+    return UnilateralContact(system, solver, fleets, integ.coefficients, max_iterations)
 
 
 def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, forces_at,
@@ -742,17 +771,25 @@ def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, force
     take_step = loop.reference_step if loop.fused is None else loop.fast_step
     lu, lv, la = limits
     next_plan = plan
+    uni = loop.contact
     for step in range(n_steps):
         plan = next_plan
         c0 = time.perf_counter()
         hM, hC, hK = integ.history(state)
         # the bridge's products (c1 after them), the next step's plan, blocks and solve (to c3)
-        x, ok, next_plan, c1, c3 = take_step(step, plan, hM, hC, hK)
-        if not ok:
-            _stop_non_finite(log, step, t0 + (step + 1) * dt, dt)
+        if uni is None:
+            x, ok, next_plan, c1, c3 = take_step(step, plan, hM, hC, hK)
+            status = "ok" if ok else "non-finite"
+        else:        # solved again until the tyres' contact set settles (update included)
+            x, status, next_plan, c1, c3 = uni.step(loop, step, plan, state, hM, hC, hK)
+        if status != "ok":
+            _stop_step(log, status, uni, step, t0 + (step + 1) * dt, dt)
             return
-        state = integ.update(state, x)
-        state = State(t0 + (step + 1) * dt, state.u, state.v, state.a)
+        if uni is None:
+            state = integ.update(state, x)
+            state = State(t0 + (step + 1) * dt, state.u, state.v, state.a)
+        else:
+            state = x
         c4 = time.perf_counter()
         acc[0] += c1 - c0
         acc[1] += c4 - c3
@@ -793,14 +830,20 @@ def _set_up(system: CoupledSystem, integ, solver, t0: float):
     return state, products, system.fleets()
 
 
-def _forces_recorder(system: CoupledSystem, fleets, log: RunLog, warn: Callable | None):
+def _forces_recorder(system: CoupledSystem, fleets, log: RunLog, warn: Callable | None,
+                     uni=None):
     """``forces_at(state, t_next)``: the contact forces of every vehicle at the state (list
     by vehicle), with ``t_next`` (the next step's t_eval) evaluated in the same call; a contact
-    turning tensile goes to ``log.lift_off`` and ``warn``."""
+    turning tensile goes to ``log.lift_off`` and ``warn``. With unilateral contact ``uni`` the
+    forces of its last check of this state (the tyres in the air at zero), no lift-off."""
     nveh = len(system.vehicles)
     names = [(v.name, v.contact_names) for v in system.vehicles]
 
     def forces_at(state, t_next):
+        if uni is not None:
+            out = uni.forces(state, t_next)
+            if out is not None:
+                return out
         out = [None] * nveh
         events = []
         for f in fleets:
@@ -808,7 +851,7 @@ def _forces_recorder(system: CoupledSystem, fleets, log: RunLog, warn: Callable 
             events.extend(new)
             for vi, sl in f.cslices:
                 out[vi] = F[sl]
-        for vi, j, Fj in sorted(events):
+        for vi, j, Fj in (sorted(events) if uni is None else ()):
             name, cnames = names[vi]
             log.lift_off.append((state.t, name, cnames[j], Fj))
             if warn:
@@ -832,7 +875,7 @@ class _Loop:
 
     __slots__ = ("system", "integ", "solver", "fleets", "products", "t0", "n_steps", "coeffs",
                  "damp", "nb", "size", "Mb", "Kb", "skip_k", "vsl", "loc", "nveh", "packed",
-                 "fused", "t_blocks", "t_solve", "n_compiled")
+                 "fused", "t_blocks", "t_solve", "n_compiled", "contact")
 
     def __init__(self, system, integ, solver, fleets, products, t0, n_steps, compiled):
         self.system, self.integ, self.solver, self.fleets = system, integ, solver, fleets
@@ -858,6 +901,7 @@ class _Loop:
             self.fused = CoupledStep(fleets[0], solver, self.size, self.loc, products=products)
         self.t_blocks = self.t_solve = 0.0
         self.n_compiled = 0
+        self.contact = None     # the run's UnilateralContact, if any (set by run)
 
     def timers(self, t_loop, t_rhs, t_update, t_record) -> dict:
         """``RunLog.timers`` of the run (see :func:`run`)."""
@@ -959,6 +1003,16 @@ class _Loop:
         self.t_blocks += t_stamp
         self.t_solve += c3 - c1 - t_stamp
         return x, ok, next_plan, c1, c3
+
+
+def _stop_step(log: RunLog, status: str, uni, step: int, t: float, dt: float) -> None:
+    """Mark the run stopped in step ``step`` + 1: a non-finite load or block, or a tyre
+    contact set that did not settle (``uni.unsettled`` says where)."""
+    if status == "unsettled":
+        log.complete = False
+        log.stop_reason = uni.unsettled
+        return
+    _stop_non_finite(log, step, t, dt)
 
 
 def _stop_non_finite(log: RunLog, step: int, t: float, dt: float) -> None:

@@ -448,6 +448,10 @@ class Fleet:
         #: builds the fleet (it imports both modules; this one imports neither of them); None
         #: takes the per-lane Python path below.
         self.kinematics = None
+        #: The run's unilateral contact (:class:`vbgen.coupled.contact.UnilateralContact`),
+        #: attached by the time loop: it masks the tyres in the air around the stamps; None
+        #: for the linear contact model.
+        self.airborne = None
 
     def _init_speed_laws(self, vs) -> None:
         """Start positions, directions and the speed laws of every vehicle, flat (the input
@@ -654,6 +658,9 @@ class Fleet:
         """Contact kinematics at t in slot 0, then every vehicle's generated ``stamp`` (one
         ``stamp_many`` call per generated module)."""
         self.evaluate(t, 0)
+        air = self.airborne
+        if air is not None:
+            air.before_stamp(self)
         pc = time.perf_counter
         for vs, many, args in self.stamp_groups:
             c0 = pc()
@@ -667,6 +674,8 @@ class Fleet:
                 c0 = pc()
                 stamp(*head, uv[i], av[i], *tail)
                 v.kernel_time += pc() - c0
+        if air is not None:
+            air.after_stamp(self)
 
     def packed(self, U, vals) -> PackedBlocks:
         """The blocks of the last ``_fleet_step`` (its U and vals, with ``meta``/``sec``) as

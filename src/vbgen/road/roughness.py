@@ -125,6 +125,19 @@ class RoughnessSpec:
     oversample: int = 4
     #: (file, line, key) of the block, for errors found later (e.g. a profile too short)
     where: tuple | None = field(default=None, compare=False)
+    #: deterministic events (:class:`vbgen.road.profiles.Event`), added to the random part
+    events: tuple = ()
+    #: a measured profile (:class:`vbgen.road.profiles.MeasuredProfile`), or None
+    measured: Any = None
+    #: where the random and measured parts act: everywhere, deck or approaches
+    limit_to: str = "everywhere"
+    #: smoothing length (m) of event edges and of the ``limit_to`` window
+    transition: float | None = None
+
+    @property
+    def composed(self) -> bool:
+        """True when the block has events, a measured file or a ``limit_to`` window."""
+        return bool(self.events) or self.measured is not None or self.limit_to != "everywhere"
 
     def psd_value(self, n: np.ndarray) -> np.ndarray:
         """Target one-sided PSD S(n) (m³/cycle) of one realisation, before the tyre filter."""
@@ -165,14 +178,16 @@ _ALLOWED_KEYS = {
     "smooth": set(),
 }
 _COMMON_KEYS = {"psd", "length", "points", "seed", "band", "tracks", "gauge", "coherence",
-                "patch_length", "average_of", "oversample"}
+                "patch_length", "average_of", "oversample", "file", "events", "limit_to",
+                "transition"}
 
 
-def parse_roughness(node: Node) -> RoughnessSpec:
+def parse_roughness(node: Node, base_dir=None) -> RoughnessSpec:
     """Validate a ``roughness:`` YAML block into a :class:`RoughnessSpec`.
 
     Every mistake of the block becomes one :class:`~vbgen.errors.Problem` (file, line, key, fix);
-    they are raised together as one :class:`~vbgen.errors.InputError`.
+    they are raised together as one :class:`~vbgen.errors.InputError`. A measured ``file:`` is
+    read now, relative to ``base_dir`` (default: the folder of ``node.file``).
     """
     problems: list[Problem] = []
     if not node.is_map():
@@ -190,6 +205,7 @@ def parse_roughness(node: Node) -> RoughnessSpec:
     _parse_grid(node, problems, kw)
     _parse_band(node, problems, kw)
     _parse_tracks(node, problems, kw)
+    _parse_road_parts(node, base_dir, problems, kw)
     kw["where"] = (node.file, node.key_line("length") if node.has("length") else node.line,
                    node.child_path("length"))
     spec = RoughnessSpec(**kw)
@@ -204,7 +220,9 @@ def parse_roughness(node: Node) -> RoughnessSpec:
 def _parse_psd_kind(node: Node, problems: list[Problem]) -> str | None:
     """The ``psd`` form (default eq5); None if unknown."""
     psd_node = node.get("psd")
-    psd = "eq5" if psd_node is None else psd_node.value
+    # a block of only events or a measured file has no random part (older blocks: eq5)
+    default = "smooth" if node.has("events") or node.has("file") else "eq5"
+    psd = default if psd_node is None else psd_node.value
     if psd not in PSD_KINDS:
         problems.append(node.problem(f"unknown psd {psd!r}",
                                      f"use one of {', '.join(PSD_KINDS)}", key="psd"))
@@ -272,6 +290,31 @@ def _parse_power_law(node: Node, psd: str, problems: list[Problem], kw: dict[str
             value = _positive(node, key, problems)
             if value is not None:
                 kw[key] = value
+
+
+def _parse_road_parts(node: Node, base_dir, problems: list[Problem], kw: dict[str, Any]) -> None:
+    """``events``, ``file``, ``limit_to`` and ``transition`` (:mod:`vbgen.road.profiles`)."""
+    from pathlib import Path
+
+    from . import profiles
+    patch = kw.get("patch_length", 0.0)
+    transition = _positive(node, "transition", problems)
+    if transition is not None:
+        kw["transition"] = transition
+    default_a = transition or patch or profiles.DEFAULT_TRANSITION
+    kw["events"] = profiles.parse_events(node.get("events"), default_a, problems)
+    if base_dir is None:
+        folder = Path(node.file).parent
+        base_dir = folder if Path(node.file).is_file() else Path.cwd()
+    kw["measured"] = profiles.parse_measured(node.get("file"), Path(base_dir), patch, problems)
+    limit = node.get("limit_to")
+    if limit is not None:
+        if limit.value not in profiles.LIMITS_TO:
+            problems.append(node.problem(f"unknown limit_to {limit.value!r}",
+                                         f"use one of {', '.join(profiles.LIMITS_TO)}",
+                                         key="limit_to"))
+        else:
+            kw["limit_to"] = limit.value
 
 
 def _check_size(node: Node, spec: RoughnessSpec, problems: list[Problem]) -> None:
@@ -488,6 +531,28 @@ def _hermite5_eval(table, h, length, s, tix):  # pragma: no cover - compiled
     return r, dr, d2r, bad
 
 
+def harmonic_errors(omega: np.ndarray, h: float, samples: int = 65
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Max over an interval of the quintic Hermite interpolation error of (r, r', r'') for the
+    unit harmonic exp(iωs) at grid spacing h, one value per ω (the max taken on ``samples``
+    points of t): the interpolant is exact up to these for a harmonic of amplitude 1."""
+    t = np.linspace(0.0, 1.0, samples)
+    B, D, E = _hermite_basis(t)                            # (6, T)
+    wh = np.asarray(omega, dtype=float) * h                # (K,)
+    iwh = 1j * wh[:, None]
+    ex = np.exp(iwh * t[None, :])                          # exact harmonic at t (K, T)
+    e1 = np.exp(iwh)
+    data = [np.ones_like(wh) + 0j, 1j * wh, -(wh**2) + 0j, e1[:, 0], 1j * wh * e1[:, 0],
+            -(wh**2) * e1[:, 0]]
+    p0 = sum(np.outer(data[i], B[i]) for i in range(6))
+    p1 = sum(np.outer(data[i], D[i]) for i in range(6))
+    p2 = sum(np.outer(data[i], E[i]) for i in range(6))
+    err0 = np.abs(p0 - ex).max(axis=1)
+    err1 = np.abs(p1 - iwh * ex).max(axis=1) / h
+    err2 = np.abs(p2 - (iwh**2) * ex).max(axis=1) / h**2
+    return err0, err1, err2
+
+
 @dataclass
 class RoughnessProfile:
     """A generated roughness profile over [0, length] for the left and right tracks.
@@ -504,16 +569,25 @@ class RoughnessProfile:
     coeffs: np.ndarray
     h: float
     table: np.ndarray = field(repr=False)
+    #: the events, measured part and window of a composed block (:class:`Composition`)
+    parts: Any = field(default=None, repr=False)
+    #: the length it covers when shorter than the table (a measured file ends earlier)
+    extent: float | None = None
 
     @property
     def length(self) -> float:
         """Length of the profile (m); evaluation is allowed on [0, length]."""
-        return self.spec.length
+        return self.spec.length if self.extent is None else self.extent
 
     @property
     def smooth(self) -> bool:
         """True for the smooth road (r ≡ 0)."""
-        return self.spec.psd == "smooth"
+        return self.spec.psd == "smooth" and self.parts is None
+
+    @property
+    def measured(self):
+        """The measured part (:class:`vbgen.road.profiles.MeasuredProfile`), or None."""
+        return self.spec.measured
 
     # -- evaluation ---------------------------------------------------------------------------
     def evaluate(self, s: np.ndarray | float, track: str | Sequence[str] | np.ndarray = "left"
@@ -552,6 +626,13 @@ class RoughnessProfile:
         [0, length], e.g. a lane's approach + bridge + exit."""
         if self.smooth or length <= self.length:
             return
+        m = self.spec.measured
+        if m is not None and m.end <= self.spec.length:
+            file, line, key = m.where
+            raise InputError(Problem(
+                file, line, key, f"the measured profile ends at lane station {m.end:g} m "
+                f"(its last line, less half the tyre patch) but {what} needs {length:g} m",
+                "give a longer measured profile, or end the run earlier"))
         file, line, key = self.spec.where or ("<roughness>", None, "roughness.length")
         raise InputError(Problem(
             file, line, key,
@@ -570,6 +651,17 @@ class RoughnessProfile:
         """r, r', r'' by direct summation of the harmonic series (slow; for checks)."""
         s = np.atleast_1d(np.asarray(s, dtype=float))
         if self.smooth:
+            z = np.zeros_like(s)
+            return z, z.copy(), z.copy()
+        if self.parts is not None:
+            return self.parts.exact(self, s, _TRACK_INDEX[track])
+        return self.random_exact(s, track)
+
+    def random_exact(self, s: np.ndarray, track: str = "left"
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r', r'' of the random part alone (no window), by direct summation."""
+        s = np.atleast_1d(np.asarray(s, dtype=float))
+        if self.freqs.size == 0:
             z = np.zeros_like(s)
             return z, z.copy(), z.copy()
         c = self.coeffs[_TRACK_INDEX[track]]
@@ -593,26 +685,25 @@ class RoughnessProfile:
         """
         if self.smooth:
             return 0.0, 0.0, 0.0
-        t = np.linspace(0.0, 1.0, samples)
-        B, D, E = _hermite_basis(t)                            # (6, T)
-        wh = 2.0 * np.pi * self.freqs * self.h                 # (K,)
-        iwh = 1j * wh[:, None]
-        ex = np.exp(iwh * t[None, :])                          # exact harmonic at t (K, T)
-        e1 = np.exp(iwh)
-        data = [np.ones_like(wh) + 0j, 1j * wh, -(wh**2) + 0j, e1[:, 0], 1j * wh * e1[:, 0],
-                -(wh**2) * e1[:, 0]]
-        p0 = sum(np.outer(data[i], B[i]) for i in range(6))
-        p1 = sum(np.outer(data[i], D[i]) for i in range(6))
-        p2 = sum(np.outer(data[i], E[i]) for i in range(6))
-        err0 = np.abs(p0 - ex).max(axis=1)
-        err1 = np.abs(p1 - iwh * ex).max(axis=1) / self.h
-        err2 = np.abs(p2 - (iwh**2) * ex).max(axis=1) / self.h**2
+        if self.parts is not None:
+            return self.parts.error_bound(self, samples)
+        return self.random_error_bound(samples)
+
+    def random_error_bound(self, samples: int = 65) -> tuple[float, float, float]:
+        """The bound of :meth:`error_bound` for the random part alone (0 without one)."""
+        if self.freqs.size == 0:
+            return 0.0, 0.0, 0.0
+        err0, err1, err2 = harmonic_errors(2.0 * np.pi * self.freqs, self.h, samples)
         amp = np.abs(self.coeffs).max(axis=0)
         return float(amp @ err0), float(amp @ err1), float(amp @ err2)
 
     # -- grid and spectra ---------------------------------------------------------------------
     def grid(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(s, left, right) on the generation grid of ``points`` samples (s = 0 … length − Δs)."""
+        """(s, left, right) on the generation grid of ``points`` samples (s = 0 … length − Δs);
+        for a composed block, on every table node within [0, length]."""
+        if self.parts is not None:
+            n = int(math.floor(self.length / self.h + 1e-9)) + 1
+            return np.arange(n) * self.h, self.table[0, :n, 0].copy(), self.table[1, :n, 0].copy()
         n = self.spec.points
         step = self.spec.oversample
         s = np.arange(n) * (self.length / n)
@@ -634,8 +725,22 @@ class RoughnessProfile:
         return float(0.5 * np.sum(np.abs(self.coeffs[0]) ** 2))
 
 
-def build_profile(spec: RoughnessSpec) -> RoughnessProfile:
+def build_profile(spec: RoughnessSpec, deck: tuple[float, float] | None = None
+                  ) -> RoughnessProfile:
     """Generate the profile of a :class:`RoughnessSpec` (eq. 6, seeded and reproducible).
+
+    A block with events, a measured file or ``limit_to`` is composed on a finer table
+    (:func:`build_composed`; ``deck`` = the lane stations of the bridge start and end, for
+    ``from_bridge_end`` and ``limit_to``); any other block takes the random path below,
+    unchanged.
+    """
+    if spec.composed:
+        return build_composed(spec, deck)
+    return _build_random(spec)
+
+
+def _build_random(spec: RoughnessSpec) -> RoughnessProfile:
+    """The random profile of eq. (6).
 
     Phases are drawn from ``numpy.random.Generator`` streams spawned from ``spec.seed``: one for
     the left track and one for the independent part of the right track, so the left track does
@@ -702,3 +807,205 @@ def smooth_profile(length: float = math.inf) -> RoughnessProfile:
 def with_length(spec: RoughnessSpec, length: float, points: int | None = None) -> RoughnessSpec:
     """A copy of ``spec`` with another length (and number of points)."""
     return replace(spec, length=float(length), points=int(points or spec.points))
+
+
+# ---------------------------------------------------------------------------------------------
+# Composed profiles: random part + measured file + events (docs/roughness.md, "Road profiles")
+# ---------------------------------------------------------------------------------------------
+
+#: Table nodes per shortest length of an event (its transition, a cosine bump's length, a
+#: sine's wavelength) or of the ``limit_to`` window: sets the table spacing of a composed
+#: profile; docs/roughness.md gives the interpolation error this leaves.
+NODES_PER_SCALE = 32
+
+#: Table nodes per data interval of a measured file.
+NODES_PER_SAMPLE = 4
+
+#: Points per table interval on which the error of an event or a window edge is measured, and
+#: the margin put on that measured max for the points between them (a kink of r‴ inside an
+#: interval puts the max between two points; 257 points leave it within a few per cent).
+EVENT_SAMPLES = 257
+ERROR_MARGIN = 1.1
+
+
+def build_composed(spec: RoughnessSpec, deck: tuple[float, float] | None = None
+                   ) -> RoughnessProfile:
+    """The profile of a block with events, a measured file or ``limit_to``.
+
+    r, r', r'' of every part are exact at the table nodes (the random part by FFT as in
+    :func:`build_profile`, on a grid refined by an integer factor so its coefficients are the
+    same; the window, the measured spline and the events by their closed forms); between nodes
+    the quintic Hermite interpolant is used, as for a random profile, so the compiled contact
+    kinematics are unchanged. The table spacing is at most 1/:data:`NODES_PER_SCALE` of the
+    shortest event length; :meth:`RoughnessProfile.error_bound` gives the error between nodes.
+    """
+    from . import profiles
+    placed = tuple((ev, ev.station(deck)) for ev in spec.events)
+    if spec.limit_to != "everywhere" and deck is None:
+        file, line, _ = spec.where or ("<roughness>", None, "")
+        raise InputError(Problem(file, line, "roughness.limit_to",
+                                 f"limit_to: {spec.limit_to} needs a bridge, and there is none here",
+                                 "remove limit_to, or give the deck's stations "
+                                 "(vbgen roughness --deck START END)"))
+    a_window = spec.transition or spec.patch_length or profiles.DEFAULT_TRANSITION
+    scales = [ev.scale() for ev in spec.events]
+    if spec.limit_to != "everywhere":
+        scales.append(a_window)
+    h_target = min(scales) / NODES_PER_SCALE if scales else math.inf
+    m = spec.measured
+    if m is not None:
+        h_target = min(h_target, m.spacing / NODES_PER_SAMPLE)
+    random = spec.psd != "smooth"
+    length = spec.length if random or m is None else m.end
+    if random:
+        h0 = spec.length / (spec.points * spec.oversample)
+        q = max(1, math.ceil(h0 / h_target - 1e-9))
+        _check_nodes(spec, spec.points * spec.oversample * q)
+        base = _build_random(replace(spec, oversample=spec.oversample * q, events=(),
+                                     measured=None, limit_to="everywhere"))
+        freqs, coeffs, h, table = base.freqs, base.coeffs, base.h, base.table
+    else:
+        nodes = max(16, math.ceil(length / h_target - 1e-9))
+        _check_nodes(spec, nodes)
+        h = length / nodes
+        freqs, coeffs, table = np.zeros(0), np.zeros((2, 0), complex), np.zeros((2, nodes + 1, 3))
+    # the window's error is measured against the random part's own interpolant (whose error
+    # is the strict random bound), so that part of the table is kept when there is a window
+    keep = table.copy() if random and spec.limit_to != "everywhere" else None
+    parts = Composition(placed, m, spec.limit_to, deck, a_window, random, keep)
+    parts.apply(table, np.arange(table.shape[1]) * h)
+    extent = min(length, m.end) if m is not None else None
+    return RoughnessProfile(spec, freqs, coeffs, h, table, parts=parts, extent=extent)
+
+
+def _check_nodes(spec: RoughnessSpec, nodes: int) -> None:
+    """The refined table of a composed profile within :mod:`vbgen.limits`."""
+    from .. import limits
+    file, line, key = spec.where or ("<roughness>", None, "roughness")
+    problem = limits.exceeded("points", nodes, file=file, line=line, key=key,
+                              what=f"a table of {nodes} nodes, fine enough for the events")
+    if problem is not None:
+        raise InputError(problem)
+
+
+@dataclass(frozen=True)
+class Composition:
+    """The deterministic parts of a composed profile and how they add up, track by track:
+    r = W·(r_random + r_measured) + Σ events, W the ``limit_to`` window (1 for everywhere)."""
+
+    events: tuple            # ((Event, station), ...)
+    measured: Any
+    limit_to: str
+    deck: tuple | None
+    transition: float        # of the window
+    random: bool
+    random_table: Any = field(default=None, repr=False, compare=False)
+
+    def _window(self, s: np.ndarray):
+        from .profiles import deck_window
+        return deck_window(s, self.deck, self.transition, self.limit_to)
+
+    def _events(self, s: np.ndarray, track: int) -> list[np.ndarray]:
+        total = [np.zeros_like(s) for _ in range(3)]
+        for ev, x0 in self.events:
+            if ev.tracks in ("both", ("left", "right")[track]):
+                for acc, v in zip(total, ev.evaluate(s, x0)):
+                    acc += v
+        return total
+
+    def apply(self, table: np.ndarray, s: np.ndarray) -> None:
+        """Add the parts to ``table`` (2, n, 3), which holds the random part (or zeros)."""
+        from .profiles import _product
+        w = self._window(s)
+        for track in range(2):
+            rough = [table[track, :, k].copy() for k in range(3)]
+            if self.measured is not None:
+                rough = [a + b for a, b in zip(rough, self.measured.evaluate(s, track))]
+            if self.limit_to != "everywhere":
+                rough = list(_product(rough, w))
+            for k, ev in enumerate(self._events(s, track)):
+                table[track, :, k] = rough[k] + ev
+
+    def exact(self, profile: RoughnessProfile, s: np.ndarray, track: int
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """r, r', r'' by the closed forms (and the random part's direct sum): for checks."""
+        from .profiles import _product
+        rough = list(profile.random_exact(s, ("left", "right")[track]))
+        if self.measured is not None:
+            rough = [a + b for a, b in zip(rough, self.measured.evaluate(s, track))]
+        if self.limit_to != "everywhere":
+            rough = list(_product(rough, self._window(s)))
+        ev = self._events(s, track)
+        return rough[0] + ev[0], rough[1] + ev[1], rough[2] + ev[2]
+
+    def error_bound(self, profile: RoughnessProfile, samples: int = 65
+                    ) -> tuple[float, float, float]:
+        """Bound of the interpolation error of (r, r', r''): the random part's strict bound
+        plus, part by part (the interpolant is linear in the data), the error of each event,
+        of the measured part and of the windowed random part near the window's edges (against
+        the window times the random part's interpolant, whose own error is the random
+        bound), each the
+        max over the points of every table interval where the part varies (:data:`EVENT_SAMPLES`
+        points for events and window edges, ``samples`` for a measured part) times
+        :data:`ERROR_MARGIN`; a whole-road sine by :func:`harmonic_errors`. Only the
+        random part's share is strict; the rest is a measured max with a margin."""
+        total = np.array(profile.random_error_bound(samples))
+        h, length = profile.h, profile.length
+        for ev, x0 in self.events:
+            if ev.kind == "sine" and ev.p("length") is None:
+                w = 2.0 * math.pi / ev.p("wavelength")
+                total += ERROR_MARGIN * ev.p("amplitude") * np.array(
+                    [e[0] for e in harmonic_errors(np.array([w]), h, EVENT_SAMPLES)])
+                continue
+            lo, hi = ev.extent(x0, length)
+            total += _sampled_error(lambda s, e=ev, x=x0: e.evaluate(s, x), lo, hi, h, length,
+                                    EVENT_SAMPLES)
+        for track in range(2):
+            if self.measured is not None:
+                def part(s, tr=track):
+                    vals = self.measured.evaluate(s, tr)
+                    if self.limit_to == "everywhere":
+                        return vals
+                    from .profiles import _product
+                    return _product(vals, self._window(s))
+                total += _sampled_error(part, 0.0, length, h, length, samples)
+            if self.random and self.limit_to != "everywhere":
+                from .profiles import _product
+
+                table = self.random_table
+                top = (table.shape[1] - 1) * h
+
+                def windowed(s, tr=track):
+                    tix = np.full(s.shape, tr, dtype=np.int64)
+                    rand = _hermite5_eval(table, h, top, np.clip(s, 0.0, top), tix)[:3]
+                    return _product(rand, self._window(s))
+                for end in self.deck:
+                    total += _sampled_error(windowed, end - self.transition / 2,
+                                            end + self.transition / 2, h, length, 129)
+        return float(total[0]), float(total[1]), float(total[2])
+
+
+def _sampled_error(f, lo: float, hi: float, h: float, length: float, samples: int) -> np.ndarray:
+    """Max |interpolant − f| of (r, r', r'') over the table intervals meeting [lo, hi], on
+    ``samples`` points of each interval; f(s) → (r, r', r'') is evaluated at the nodes too."""
+    n_all = int(math.floor(length / h + 1e-9))
+    j0 = max(int(math.floor(max(lo, 0.0) / h)) - 1, 0)
+    j1 = min(int(math.ceil(min(hi, length) / h)) + 1, n_all)
+    if j1 <= j0:
+        return np.zeros(3)
+    worst = np.zeros(3)
+    t = np.linspace(0.0, 1.0, samples)
+    chunk = max(1, 65536 // samples)
+    for a in range(j0, j1, chunk):
+        b = min(a + chunk, j1)
+        nodes = np.arange(a, b + 1) * h
+        local = np.empty((1, b - a + 1, 3))
+        for k, v in enumerate(f(nodes)):
+            local[0, :, k] = v
+        s = ((np.arange(a, b)[:, None] + t[None, :]) * h).reshape(-1)
+        x = s - a * h
+        got = _hermite5_eval(local, h, (b - a) * h, np.clip(x, 0.0, (b - a) * h),
+                             np.zeros(x.size, np.int64))
+        for k, v in enumerate(f(s)):
+            worst[k] = max(worst[k], float(np.max(np.abs(got[k] - v))))
+    return ERROR_MARGIN * worst

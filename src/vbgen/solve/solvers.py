@@ -188,6 +188,17 @@ class LinearSolver:
     def _setup(self) -> None:  # pragma: no cover - overridden
         raise NotImplementedError
 
+    def set_vehicle_matrix(self, i: int, A) -> None:
+        """Replace vehicle i's effective matrix A_vv (a tyre leaving or touching the road,
+        docs/contact.md). The bridge's factorisation and its precomputed G are kept; only the
+        vehicle's own small dense matrix (and its inverse) change."""
+        self.A_vv[i] = np.array(A, dtype=float)
+        self._vehicle_changed(i)
+
+    def _vehicle_changed(self, i: int) -> None:
+        """Update what the solver derived from A_vv[i] (its inverse, by default)."""
+        self.Ainv[i] = np.linalg.inv(self.A_vv[i])
+
     def prepare(self, dofs) -> None:
         """Announce the bridge DOFs that contacts may touch (lanes), for precomputation."""
 
@@ -241,6 +252,12 @@ class ReferenceSolver(LinearSolver):
         self.size = off
         self._base = (np.concatenate(rows).astype(np.int64), np.concatenate(cols).astype(np.int64),
                       np.concatenate(vals))
+        # where each vehicle's A_vv sits in the values (set_vehicle_matrix writes there)
+        self._vals_at = np.cumsum([len(coo.data)] + [A.size for A in self.A_vv]).astype(np.int64)
+
+    def _vehicle_changed(self, i: int) -> None:
+        a = int(self._vals_at[i])
+        self._base[2][a: a + self.A_vv[i].size] = self.A_vv[i].ravel()
 
     def solve(self, blocks, r_b, r_v):
         """Assemble, factorise and solve the full system of this step."""
@@ -337,6 +354,12 @@ class FastSolver(LinearSolver):
         self._ainv_flat = (np.concatenate([np.ascontiguousarray(a).ravel() for a in self.Ainv])
                            if self.Ainv else np.zeros(0))
         self._scratch = np.full(self.n, -1, np.int64)   # DOF → index in U (reset after use)
+
+    def _vehicle_changed(self, i: int) -> None:
+        # in place: the compiled step holds the packed inverses
+        self.Ainv[i] = np.linalg.inv(self.A_vv[i])
+        a = int(self._ainv_off[i])
+        self._ainv_flat[a: int(self._ainv_off[i + 1])] = self.Ainv[i].ravel()
 
     def prepare(self, dofs) -> None:
         """Precompute G for every DOF a lane can touch (in column blocks), if it fits."""

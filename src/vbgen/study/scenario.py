@@ -34,7 +34,7 @@ from .modules import _cache_root, _imported_module, _selfcheck_cached, compiled_
 from .comfort import comfort_section, resolve_comfort
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",
-            "end", "outputs", "bridge_modes", "static_run", "comfort"}
+            "end", "outputs", "bridge_modes", "static_run", "comfort", "contact"}
 VEHICLE_KEYS = {"name", "vehicle", "module", "force", "parameters", "lane", "start", "offset",
                 "speed", "speed_kmh", "acceleration", "direction"}
 INTEGRATOR_KEYS = {"method", "dt", "theta", "beta", "gamma", "alpha", "load"}
@@ -114,6 +114,10 @@ class Scenario:
     #: ``comfort:``: the ISO 2631-1 comfort points, resolved on their vehicles
     #: (vbgen.study.comfort.RunComfortPoint; docs/comfort.md)
     comfort: list = field(default_factory=list)
+    #: ``contact:``: the tyre contact model, "linear" (the paper's) or "unilateral", and the
+    #: solves a step may take before its contact set settles (docs/contact.md)
+    contact: str = "linear"
+    contact_max_iterations: int = 20
 
 
 # ---------------------------------------------------------------------------------------------
@@ -167,7 +171,7 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
 
     # -- read every section (the order is the order the problems are reported in) ------------
     bridge, lanes = _bridge_section(root, base, problems)
-    rnode, rspec = _roughness_section(root, problems)
+    rnode, rspec = _roughness_section(root, base, problems)
     vehicle_specs = _vehicles_section(root, base, lanes, bridge is not None, problems)
     inode, method, iparams, dt = _integrator_section(root, problems)
     solver_name, solver_options = _solver_section(root, problems)
@@ -182,10 +186,8 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                                      "give the few lowest modes that matter, e.g. bridge_modes: 3",
                                      key="bridge_modes"))
         bridge_modes = 3
-    if root.has("description") and not isinstance(root.value["description"], (str, type(None))):
-        problems.append(root.problem("'description' must be a text",
-                                     "write description: \"what this run is for\"",
-                                     key="description"))
+    _description_problems(root, problems)
+    contact = _contact_section(root, problems)
     onode = _outputs_node(root, problems)
     comfort_points = comfort_section(root, problems)
     if problems:
@@ -229,7 +231,55 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     sc.field_output = field_output
     sc.inputs = _input_record(scenario, root, base, bridge)
     sc.comfort = comfort
+    sc.contact, sc.contact_max_iterations = _contact_vehicles(contact, vehicles, root, file)
     return sc
+
+
+def _description_problems(root: Node, problems) -> None:
+    """``description:`` must be a text."""
+    if root.has("description") and not isinstance(root.value["description"], (str, type(None))):
+        problems.append(root.problem("'description' must be a text",
+                                     "write description: \"what this run is for\"",
+                                     key="description"))
+
+
+def _contact_section(root: Node, problems) -> tuple[str, int]:
+    """``contact:`` (``linear`` | ``unilateral``, or {model, max_iterations}) → (model, the
+    solves a step may take); docs/scenario-format.md, docs/contact.md."""
+    from ..coupled.contact import MAX_ITERATIONS, MODELS
+    cnode = root.get("contact") if root.is_map() else None
+    if cnode is None:
+        return "linear", MAX_ITERATIONS
+    model, limit = cnode.value, MAX_ITERATIONS
+    if cnode.is_map():
+        unknown_keys(cnode, {"model", "max_iterations"}, problems, "contact")
+        model = cnode.value.get("model", "linear")
+        got = number(cnode, "max_iterations", problems, integer=True, positive=True,
+                     unit="the solves one step may take until its tyre contact set settles")
+        limit = MAX_ITERATIONS if got is None else int(got)
+    if not isinstance(model, str) or model not in MODELS:
+        node = cnode.get("model") if cnode.is_map() and cnode.has("model") else cnode
+        problems.append(node.problem(f"unknown contact model {model!r}",
+                                     f"use one of {', '.join(MODELS)} (contact: unilateral lets "
+                                     "a tyre leave the road; docs/contact.md)"))
+        model = "linear"
+    return model, limit
+
+
+def _contact_vehicles(contact: tuple[str, int], vehicles: list, root: Node, file: str):
+    """The scenario's contact model after checking that ``unilateral`` can take every
+    vehicle's contacts (each one tyre: docs/contact.md)."""
+    from ..coupled.contact import tyre_problems
+    model, limit = contact
+    if model == "unilateral":
+        bad = [p for v in vehicles for p in tyre_problems(v)]
+        if bad:
+            raise InputError([Problem(file, root.key_line("contact"), "contact",
+                                      "contact: unilateral needs every contact to be one tyre "
+                                      "(a spring, and a dashpot, between a vehicle point and "
+                                      "the road): " + "; ".join(bad),
+                                      "use contact: linear for these vehicles")])
+    return model, limit
 
 
 def _input_record(scenario, root: Node, base: Path, bridge) -> dict:
@@ -334,14 +384,15 @@ def _bridge_section(root: Node, base: Path, problems) -> tuple[Any, dict]:
     return bridge, lanes
 
 
-def _roughness_section(root: Node, problems) -> tuple[Node | None, Any]:
-    """``roughness:`` → (its node, its parsed spec), both None when the road is smooth."""
+def _roughness_section(root: Node, base: Path, problems) -> tuple[Node | None, Any]:
+    """``roughness:`` → (its node, its parsed spec), both None when the road is smooth; a
+    measured ``file:`` in it is read relative to ``base``."""
     rnode = root.get("roughness")
     rspec = None
     if rnode is not None:
         from ..road.roughness import parse_roughness
         try:
-            rspec = parse_roughness(rnode)
+            rspec = parse_roughness(rnode, base)
         except InputError as exc:
             problems.extend(exc.problems)
     return rnode, rspec
@@ -458,7 +509,9 @@ def _outputs_node(root: Node, problems) -> Node | None:
 
 def _build_roughness(rnode: Node | None, rspec, lanes: dict):
     """The roughness profile: smooth without ``roughness:``; a random one without its own
-    ``length`` is made as long as the longest lane (same spacing), so no contact runs off it."""
+    ``length`` is made as long as the longest lane (same spacing), so no contact runs off it;
+    events alone cover the longest lane. Events placed at a bridge end and ``limit_to`` take
+    the deck's stations from the lanes (:func:`_deck_stations`)."""
     from ..road.roughness import build_profile, smooth_profile, with_length
     max_len = max(lane.length for lane in lanes.values()) if lanes else 0.0
     if rspec is None:
@@ -467,7 +520,26 @@ def _build_roughness(rnode: Node | None, rspec, lanes: dict):
         spacing = rspec.length / rspec.points
         n = int(math.ceil(max_len / spacing / 2.0)) * 2
         rspec = with_length(rspec, n * spacing, n)
-    return build_profile(rspec)
+    elif not rnode.has("length") and rspec.psd == "smooth" and rspec.events and max_len > 0:
+        rspec = with_length(rspec, max_len)
+    return build_profile(rspec, _deck_stations(rnode, rspec, lanes))
+
+
+def _deck_stations(rnode: Node, rspec, lanes: dict) -> tuple[float, float] | None:
+    """(bridge start, bridge end) lane stations for the roughness block: the lanes must agree
+    when an event is placed from a bridge end or the block has ``limit_to`` (one profile
+    serves every lane)."""
+    needs = rspec.limit_to != "everywhere" or any(ev.bridge_end for ev in rspec.events)
+    ends = {(lane.bridge_start, lane.bridge_end) for lane in lanes.values()}
+    if not needs or not ends:
+        return None
+    if len(ends) > 1:
+        raise InputError(rnode.problem(
+            "the lanes put the bridge ends at different stations "
+            f"({', '.join(f'{a:g}–{b:g} m' for a, b in sorted(ends))}), so a bridge end or "
+            "limit_to means different places on one profile",
+            "give the lanes the same 'approach', or place the events with 'at:'"))
+    return ends.pop()
 
 
 def _build_vehicles(specs: list[dict], lanes: dict, roughness, file: str, problems) -> list:
@@ -688,6 +760,8 @@ def _check_runs_stay_on_lane(vehicles: list, roughness, n_steps: int, dt: float,
         d_end = veh.speed.at(n_steps * dt + dt)[0]
         lo, hi = veh.travel_bounds()
         far = veh.start + veh.direction * (d_end + (hi if veh.direction > 0 else -lo))
+        if not roughness.smooth and far > roughness.length and getattr(roughness, "measured", None):
+            roughness.check_covers(far, f"vehicle {veh.name!r}")   # at the file's last line
         if far > veh.lane.length + 1e-9 or far < -1e-9 or (
                 not roughness.smooth and far > roughness.length):
             raise InputError(root.problem(

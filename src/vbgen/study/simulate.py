@@ -90,7 +90,8 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     # One BLAS thread for the time loop: its dense work is a few hundred rows per step, where a
     # multi-threaded BLAS on a few shared cores was measured 5–10× slower (docs/performance.md).
     with _one_blas_thread():
-        log = run(system, sc.integrator, lin, sc.n_steps, record=record, progress=bar, warn=warn)
+        log = run(system, sc.integrator, lin, sc.n_steps, record=record, progress=bar, warn=warn,
+                  contact=sc.contact, max_iterations=sc.contact_max_iterations)
     t_loop = time.perf_counter()
     if isinstance(bar, _Progress) and not log.complete:
         sys.stderr.write("\n")
@@ -378,6 +379,8 @@ def _summary(sc, times, arr, log, lin, wall):
         "outputs": outputs, "impact_factors": impact,
         **({"envelopes": envelopes} if envelopes else {}),
         "lift_off": [{"t": t, "vehicle": v, "contact": c, "force_N": f} for t, v, c, f in log.lift_off],
+        # the tyre contact model; unilateral: its events and iterations (docs/contact.md)
+        "contact": log.contact or {"model": "linear"},
         "frequencies_hz": sc.frequencies,
         "dt_check": sc.dt_check.message if sc.dt_check is not None else "",
         "timers": {**{k: v for k, v in log.timers.items() if k != "solver"},

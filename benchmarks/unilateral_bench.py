@@ -1,0 +1,106 @@
+"""Unilateral tyre contact benchmark (issue 16; figures in docs/performance.md, "Unilateral
+tyre contact").
+
+    python benchmarks/unilateral_bench.py            # ≈ 2 min on 2 shared cores
+    python benchmarks/unilateral_bench.py --repeat 1 # one pair per case
+
+Two shipped examples, each run with ``contact: linear`` and ``contact: unilateral`` alternately
+(``--repeat`` pairs, the medians and every pair's ratio reported), the time loop only
+(``summary["timers"]["loop"]``: the solver's set-up, the steps and the record):
+
+* no separation: examples/truck_3d_beam (tractor–trailer, ISO class A, 60 km/h) and
+  examples/sprung_mass_beam: the cost ratio unilateral / linear (target ≤ 1.1);
+* hopping: examples/truck_3d_beam on an ISO class E road (the same seed) at 80 km/h, where
+  tyres leave the road: the unilateral run's solves (step solves + the repeated ones), its
+  loop time per solve, and the cost of a repeated solve against a step that settles at once.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import warnings
+from pathlib import Path
+
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
+import yaml                                                       # noqa: E402
+
+from vbgen import simulate                                        # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def scenario(example: str, **changes) -> tuple[dict, Path]:
+    """The example's scenario as a dict (and its folder), with ``changes`` merged in."""
+    base = ROOT / "examples" / example
+    data = yaml.safe_load((base / "scenario.yaml").read_text())
+    for key, value in changes.items():
+        if isinstance(value, dict) and isinstance(data.get(key), dict):
+            data[key] = {**data[key], **value}
+        else:
+            data[key] = value
+    data["static_run"] = False
+    return data, base
+
+
+def one(data: dict, base: Path, contact: str):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate({**data, "contact": contact}, base_dir=base, progress=False)
+    return res.summary
+
+
+def pairs(data, base, repeat: int):
+    lin, uni, last = [], [], None
+    for _ in range(repeat):
+        a = one(data, base, "linear")
+        b = one(data, base, "unilateral")
+        lin.append(a["timers"]["loop"])
+        uni.append(b["timers"]["loop"])
+        last = (a, b)
+    return lin, uni, last
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3)
+    args = ap.parse_args()
+    one(*scenario("sprung_mass_beam"), "unilateral")   # compile and warm every kernel first
+    cases = [("truck_3d_beam", {}), ("sprung_mass_beam", {})]
+    print("| case | steps | linear loop (s) | unilateral loop (s) | ratio (median) | pair ratios |"
+          " separations |")
+    print("|---|---|---|---|---|---|---|")
+    for name, ch in cases:
+        data, base = scenario(name, **ch)
+        lin, uni, (a, b) = pairs(data, base, args.repeat)
+        ratios = [u / v for u, v in zip(uni, lin)]
+        print(f"| {name} | {b['steps']} | {statistics.median(lin):.3f} | "
+              f"{statistics.median(uni):.3f} | {statistics.median(uni) / statistics.median(lin):.3f}"
+              f" | {', '.join(f'{r:.3f}' for r in ratios)} | {b['contact']['separations']} |")
+    data, base = scenario("truck_3d_beam", roughness={"class": "E"},
+                          vehicles=[{**yaml.safe_load((ROOT / "examples" / "truck_3d_beam" /
+                                                        "scenario.yaml").read_text())
+                                     ["vehicles"][0], "speed_kmh": 80}])
+    lin, uni, (a, b) = pairs(data, base, args.repeat)
+    c = b["contact"]
+    steps = b["steps"]
+    solves = round(c["iterations"]["mean"] * steps)
+    tl, tu = statistics.median(lin), statistics.median(uni)
+    print()
+    print("| hopping case | steps | separations | landings | longest flight (s) | largest landing "
+          "force (kN) | solves | iterations max / mean | linear loop (s) | unilateral loop (s)"
+          " | per step, linear (ms) | per solve, unilateral (ms) | per repeated solve (ms) |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    extra = solves - steps
+    per_extra = (tu - tl) / extra * 1e3 if extra else float("nan")
+    print(f"| truck_3d_beam, class E, 80 km/h | {steps} | {c['separations']} | {c['landings']} | "
+          f"{c['longest_flight_s']:.4f} | {c['largest_landing_force_N'] / 1e3:.1f} | {solves} | "
+          f"{c['iterations']['max']} / {c['iterations']['mean']:.4f} | {tl:.3f} | {tu:.3f} | "
+          f"{tl / steps * 1e3:.3f} | {tu / solves * 1e3:.3f} | {per_extra:.3f} |")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,334 @@
+"""Unilateral tyre contact: a tyre whose total force would turn tensile leaves the road.
+
+The derivation and the rules are in docs/contact.md. In short: the coupled system is written
+about the vehicles' static equilibrium on level rigid ground, and each contact j of a vehicle
+is one tyre, a spring k_j (and a dashpot c_j) between the vehicle point w_j = b_jᵀq and the
+road under it, so that Kvc[:, j] = −k_j b_j, Kcc[j, j] = k_j (Cvc, Ccc alike) and the tyre's
+share of the vehicle matrices is Kt_j = Kvc_j Kvc_jᵀ / k_j, Ct_j = Cvc_j Cvc_jᵀ / c_j. A tyre in
+the air carries no force: its blocks (bridge rows, coupling, road load) are dropped, its share
+Kt_j, Ct_j leaves the vehicle's K and C, and the vehicle gets the load −b_j·Fst_j =
+Kvc_j·Fst_j/k_j (the static tyre force no longer holds the vehicle up: gravity is no longer
+balanced there).
+
+Each step is exact for its active set: :meth:`UnilateralContact.step` solves the step with
+the current set, reads every tyre's total force (in contact) or penetration (in the air) at
+t_{n+1}, updates the set and solves the step again from the same start state until the set
+no longer changes (at most ``max_iterations`` solves; else the run stops, incomplete).
+
+The bridge's factorisation is never touched: a tyre in the air is masked out of the fleet's
+contact slots before the stamps (``Fleet.stamp`` calls :meth:`UnilateralContact.before_stamp`
+and :meth:`UnilateralContact.after_stamp`), so it simply drops out of the fast solver's
+low-rank correction; only the vehicle's small dense A_vv is replaced
+(``LinearSolver.set_vehicle_matrix``).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from ..solve.integrators import State
+
+__all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "tyre_problems"]
+
+#: The contact models of a scenario's ``contact:`` key (docs/scenario-format.md).
+MODELS = ("linear", "unilateral")
+#: Solves of one step before a run whose active set does not settle is stopped.
+MAX_ITERATIONS = 20
+
+
+def tyre_problems(veh) -> list[str]:
+    """Why the unilateral model cannot take this vehicle's contacts (empty: it can).
+
+    Each contact must be one tyre: no contact mass (Mc), no coupling between contacts in Kcc
+    or Ccc, a positive tyre stiffness Kcc[j, j], and a tyre damping Cvc[:, j] only with a
+    Ccc[j, j] (one dashpot between a vehicle point and the road)."""
+    out = []
+    Kcc, Ccc = (np.atleast_2d(np.asarray(x, float)) for x in (veh.Kcc, veh.Ccc))
+    Mc = np.asarray(veh.Mc, float)
+    for j, name in enumerate(veh.contact_names):
+        why = []
+        if np.any(Mc[j] != 0.0) or (Mc.ndim == 2 and np.any(Mc[:, j] != 0.0)):
+            why.append("it has a contact mass (Mc)")
+        off = np.delete(np.arange(veh.nc), j)
+        if np.any(Kcc[j, off] != 0) or np.any(Kcc[off, j] != 0) or np.any(Ccc[j, off] != 0) \
+                or np.any(Ccc[off, j] != 0):
+            why.append("it is coupled to another contact in Kcc or Ccc")
+        if not Kcc[j, j] > 0.0:
+            why.append("its tyre stiffness Kcc[j, j] is not positive")
+        if Ccc[j, j] == 0.0 and np.any(veh.Cvc[:, j] != 0.0):
+            why.append("it has a vehicle damping Cvc without a Ccc")
+        if why:
+            out.append(f"vehicle {veh.name!r}, contact {name!r}: " + "; ".join(why))
+    return out
+
+
+class _Tyres:
+    """One vehicle's tyre shares: Kt[j], Ct[j] (nv × nv) and the load g[j] (nv,) of a tyre in
+    the air, and its base matrices (A_vv of all tyres in contact, bitwise kept)."""
+
+    def __init__(self, veh, A_vv):
+        self.Kt, self.Ct, self.g = [], [], []
+        for j in range(veh.nc):
+            kvc, cvc = veh.Kvc[:, j], veh.Cvc[:, j]
+            k, c = float(veh.Kcc[j, j]), float(veh.Ccc[j, j])
+            self.Kt.append(np.outer(kvc, kvc) / k)
+            self.Ct.append(np.outer(cvc, cvc) / c if c != 0.0 else np.zeros((veh.nv, veh.nv)))
+            self.g.append(kvc * (float(veh.Fst[j]) / k))
+        self.A0 = np.array(A_vv, float)
+        self.Cv0 = np.ascontiguousarray(veh.Cv, float).ravel().copy()
+        self.Kv0 = np.ascontiguousarray(veh.Kv, float).ravel().copy()
+
+
+class UnilateralContact:
+    """The active set of every tyre of a run and its bookkeeping (events, iterations).
+
+    Built by ``coupling.run`` after the solver's set-up, with the run's fresh fleets; every
+    tyre starts in contact (the vehicles start in static equilibrium on the road)."""
+
+    def __init__(self, system, solver, fleets, coefficients, max_iterations: int = MAX_ITERATIONS):
+        bad = [p for v in system.vehicles for p in tyre_problems(v)]
+        if bad:
+            raise ValueError("contact: unilateral needs every contact to be one tyre: "
+                             + "; ".join(bad) + " (docs/contact.md); use contact: linear")
+        self.system, self.solver, self.fleets = system, solver, fleets
+        self.coefficients = coefficients
+        self.max_iterations = int(max_iterations)
+        A = system.effective_vehicle_matrices(coefficients)
+        self.tyres = [_Tyres(v, A[i]) for i, v in enumerate(system.vehicles)]
+        self.air = [np.zeros(f.nct, bool) for f in fleets]     # the set the next solve uses
+        self.n_air = 0                   # tyres in the air in that set
+        self._stepped = False            # the set changed in this step
+        self._fid = {id(f): k for k, f in enumerate(fleets)}
+        for f in fleets:
+            f.airborne = self
+        self.events: list[dict] = []
+        self._flight: dict = {}          # (vehicle index, contact) → separation time
+        self._peak: dict = {}            # (vehicle index, contact) → (event, last force)
+        self.iterations = np.zeros(0, np.int64)
+        self._its: list[int] = []
+        self._cached = None              # (state, t_next, forces by vehicle)
+        # per fleet: each tyre's total force (in contact) or spring force (in the air) at the
+        # last settled state, and the trial value that first flipped a tyre in this step
+        self._val = [None] * len(fleets)
+        self._prev = [None] * len(fleets)
+        self._flip: dict = {}
+        self.t_check = 0.0
+
+    # -- the set ----------------------------------------------------------------------------
+    def any_air(self) -> bool:
+        """True when some tyre is in the air for the next solve."""
+        return self.n_air > 0
+
+    def _set(self, k: int, new: np.ndarray) -> None:
+        """Make ``new`` fleet k's set: the vehicles whose tyres changed get their C, K (the
+        fleet's flat copies) and A_vv (the solver) for their tyres in the air."""
+        f, old = self.fleets[k], self.air[k]
+        for i in range(len(f.vehicles)):
+            a, b = int(f.coff[i]), int(f.coff[i + 1])
+            if np.array_equal(old[a:b], new[a:b]):
+                continue
+            vi = f.index[i]
+            ty = self.tyres[vi]
+            up = np.flatnonzero(new[a:b])
+            mo, mz = int(f.mvoff[i]), int(f.mvoff[i + 1])
+            if len(up) == 0:        # every tyre back on the road: the matrices, bitwise
+                f.Cv[mo:mz], f.Kv[mo:mz] = ty.Cv0, ty.Kv0
+                self.solver.set_vehicle_matrix(vi, ty.A0)
+                continue
+            Ct = sum(ty.Ct[j] for j in up)
+            Kt = sum(ty.Kt[j] for j in up)
+            cM, cC, cK = self.coefficients
+            f.Cv[mo:mz] = ty.Cv0 - Ct.ravel()
+            f.Kv[mo:mz] = ty.Kv0 - Kt.ravel()
+            self.solver.set_vehicle_matrix(vi, ty.A0 - cC * Ct - cK * Kt)
+        self.air[k] = new
+        self.n_air = sum(int(a.sum()) for a in self.air)
+        self._stepped = True
+
+    # -- hooks of Fleet.stamp ---------------------------------------------------------------
+    def before_stamp(self, fleet) -> None:
+        """Mask the tyres in the air out of the fleet's slot 0 (their bridge blocks, road load
+        and low-rank column vanish); the slot is then re-evaluated at its next use."""
+        air = self.air[self._fid[id(fleet)]]
+        if air.any():
+            fleet.dofs_e0[air] = -1
+            fleet.tag[0] = None
+
+    def after_stamp(self, fleet) -> None:
+        """The vehicle load of the tyres in the air: remove the road terms the stamp wrote
+        (pv = −Σ_j Kvc_j r_j + Cvc_j u r'_j) and add Kvc_j·Fst_j/k_j (docs/contact.md)."""
+        air = self.air[self._fid[id(fleet)]]
+        if not air.any():
+            return
+        _, _, _, _, _, r, dr, _ = fleet.slot[0]
+        for c in np.flatnonzero(air).tolist():
+            vi, j = fleet.owner[c]
+            i = fleet.index.index(vi)
+            veh, ty = fleet.vehicles[i], self.tyres[vi]
+            a, b = int(fleet.nvoff[i]), int(fleet.nvoff[i + 1])
+            fleet.pv[a:b] += (veh.Kvc[:, j] * r[c] + veh.Cvc[:, j] * (fleet.uv[0, i] * dr[c])
+                              + ty.g[j])
+
+    # -- one step ---------------------------------------------------------------------------
+    def step(self, loop, step: int, plan, state, hM, hC, hK):
+        """Solve one step until its active set settles. Returns (state at t_{n+1} or None,
+        status, next_plan, c1, c3) with status "ok", "non-finite" or "unsettled" (the set
+        still changing after ``max_iterations`` solves: the message is ``self.unsettled``)."""
+        integ = loop.integ
+        t1 = loop.t0 + (step + 1) * integ.dt
+        start = list(self.air)     # _set replaces the arrays, never writes them
+        if self._flip:
+            self._flip = {}
+        self._stepped = False
+        for it in range(1, self.max_iterations + 1):
+            take = (loop.fast_step if loop.fused is not None and not self.any_air()
+                    else loop.reference_step)
+            x, ok, next_plan, c1, c3 = take(step, plan, hM, hC, hK)
+            if not ok:
+                return None, "non-finite", next_plan, c1, c3
+            new = integ.update(state, x)
+            new = State(t1, new.u, new.v, new.a)
+            t_next = next_plan.t_eval if step + 1 < loop.n_steps else None
+            c = time.perf_counter()
+            changed = self._check(new, t_next)
+            self.t_check += time.perf_counter() - c
+            if not changed:
+                self._its.append(it)
+                self._commit(start, state.t, integ.dt)
+                return new, "ok", next_plan, c1, c3
+        flips = self._flipping()
+        self.unsettled = (f"the tyre contact set did not settle in {self.max_iterations} "
+                          f"iterations at step {step + 1}, t = {t1:.6g} s (still changing: "
+                          f"{flips}); results up to t = {state.t:.6g} s are kept and marked "
+                          "incomplete; a smaller time step helps (docs/contact.md)")
+        self._its.append(self.max_iterations)
+        return None, "unsettled", next_plan, c1, c3
+
+    def _check(self, state, t_next) -> bool:
+        """Every tyre at the trial state: in contact it stays while its total force is ≥ 0;
+        in the air it lands when it penetrates (its spring force is positive) and its total
+        force would be ≥ 0. Updates the set; True if it changed. Keeps the forces (the ones
+        in the air zero) for the record of this state."""
+        nveh = len(self.system.vehicles)
+        out = [None] * nveh
+        self._last_change = []
+        changed = False
+        for k, f in enumerate(self.fleets):
+            F, _ = f.forces(state, t_next)
+            air = self.air[k]
+            val = F
+            if self.n_air == 0 and F.min(initial=0.0) >= 0.0:    # the usual step: no change
+                self._val[k] = F
+                for vi, sl in f.cslices:
+                    out[vi] = F[sl]
+                continue
+            if air.any():
+                spring = self._spring(f, state, np.flatnonzero(air))
+                land = np.zeros_like(air)
+                land[air] = (spring > 0.0) & (F[air] >= 0.0)
+                new = np.where(air, ~land, F < 0.0)
+                val = F.copy()
+                val[air] = spring
+            else:
+                new = F < 0.0
+            self._val[k] = val
+            if not np.array_equal(new, air):
+                changed = True
+                for c in np.flatnonzero(new != air).tolist():
+                    self._last_change.append(f.owner[c])
+                    self._flip.setdefault((k, c), float(val[c]))
+                self._set(k, new)
+            F = np.where(self.air[k], 0.0, F)
+            for vi, sl in f.cslices:
+                out[vi] = F[sl]
+        self._cached = (state, t_next, out)
+        return changed
+
+    def _spring(self, f, state, cs) -> np.ndarray:
+        """The tyre spring force Fst_j + Kvc_jᵀq + k_j Z_j of contacts ``cs`` at the state
+        (slot 1 of the fleet holds their kinematics): positive when the tyre penetrates."""
+        dofs, _, N, _, _, r, _, _ = f.slot[1]
+        out = np.empty(len(cs))
+        for n, c in enumerate(cs.tolist()):
+            vi, j = f.owner[c]
+            veh = self.system.vehicles[vi]
+            off = self.system.offsets[vi]
+            d = dofs[c]
+            Z = float(np.sum(np.where(d >= 0, N[c] * state.u[np.where(d >= 0, d, 0)], 0.0))
+                      + r[c])
+            q = state.u[off: off + veh.nv]
+            out[n] = float(veh.Fst[j]) + float(veh.Kvc[:, j] @ q) + float(veh.Kcc[j, j]) * Z
+        return out
+
+    def _flipping(self) -> str:
+        names = [(v.name, v.contact_names) for v in self.system.vehicles]
+        got = sorted(set(self._last_change))
+        return ", ".join(f"{names[vi][0]}/{names[vi][1][j]}" for vi, j in got) or "none"
+
+    def _event_time(self, k: int, c: int, t0: float, dt: float) -> float:
+        """When in the step [t0, t0 + dt] the tyre's state changed: the zero of the line
+        through its value at t0 (force in contact, spring force in the air) and the trial
+        value that flipped it at t0 + dt; t0 when t0's value is not known."""
+        prev, flip = self._prev[k], self._flip.get((k, c))
+        if prev is None or flip is None or not np.isfinite(prev[c]) or prev[c] == flip:
+            return t0
+        theta = prev[c] / (prev[c] - flip)
+        return t0 + dt * min(max(theta, 0.0), 1.0)
+
+    def _commit(self, start, t0: float, dt: float) -> None:
+        """Log the separations and landings of the step [t0, t0 + dt] that just settled (the
+        set holds over the whole step; the event time is interpolated, :meth:`_event_time`)
+        and follow each landing's force to its first peak (its landing force)."""
+        if not self._stepped and not self._peak:     # nothing happened, nothing to follow
+            self._prev = list(self._val)
+            return
+        names = [(v.name, v.contact_names) for v in self.system.vehicles]
+        forces = self._cached[2]
+        for key in list(self._peak):
+            ev, last = self._peak[key]
+            vi, j = key
+            F = float(forces[vi][j])
+            if F < last or F == 0.0:     # past the peak, or in the air again
+                del self._peak[key]
+            else:
+                ev["landing_force"] = F
+                self._peak[key] = (ev, F)
+        for k, f in enumerate(self.fleets):
+            for c in np.flatnonzero(start[k] != self.air[k]).tolist():
+                vi, j = f.owner[c]
+                te = self._event_time(k, c, t0, dt)
+                ev = {"t": te, "vehicle": names[vi][0], "tyre": names[vi][1][j]}
+                if self.air[k][c]:
+                    ev["kind"] = "separation"
+                    self._flight[(vi, j)] = te
+                else:
+                    F = float(forces[vi][j])
+                    ev.update(kind="landing", flight_time=te - self._flight.pop((vi, j), te),
+                              landing_force=F)
+                    self._peak[(vi, j)] = (ev, F)
+                self.events.append(ev)
+        self._prev = list(self._val)     # fresh arrays of each check, not written again
+
+    def forces(self, state, t_next):
+        """The recorded forces of this state (those of the last check, the tyres in the air
+        at zero), or None when the last check was of another state."""
+        c = self._cached
+        if c is not None and c[0] is state and c[1] == t_next:
+            return c[2]
+        return None
+
+    def summary(self) -> dict:
+        """summary.json's ``contact`` entry (docs/contact.md)."""
+        its = np.array(self._its, np.int64)
+        sep = [e for e in self.events if e["kind"] == "separation"]
+        land = [e for e in self.events if e["kind"] == "landing"]
+        return {"model": "unilateral", "separations": len(sep), "landings": len(land),
+                "longest_flight_s": max((e["flight_time"] for e in land), default=0.0),
+                "largest_landing_force_N": max((e["landing_force"] for e in land), default=0.0),
+                "iterations": {"max": int(its.max()) if its.size else 0,
+                               "mean": float(its.mean()) if its.size else 0.0,
+                               "steps_iterated": int(np.sum(its > 1)),
+                               "limit": self.max_iterations},
+                "events": list(self.events)}

@@ -1,0 +1,238 @@
+"""Unilateral tyre contact (docs/contact.md): a wheel that hops off a road bump.
+
+References written here, independently of vbgen's code: an event-driven integration
+(``scipy.integrate.solve_ivp``, events at the tyre force = 0 and at the force's first peak
+after landing) of a quarter car on a rigid road and of a quarter car + the lowest modes
+φ_n(x) = sin(nπx/L) of a simply supported beam. vbgen runs the same car (the MatrixVehicle of
+_vbfakes) over the same bump, on the ground and on the Hermite beam of _vbfakes.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+from scipy.integrate import solve_ivp
+
+from _vbfakes import BeamLane, quarter_car
+from vbgen.coupled.coupling import CoupledSystem, GroundLane, SpeedLaw, Vehicle, run
+from vbgen.errors import InputError
+from vbgen.solve.integrators import make_integrator
+from vbgen.solve.solvers import make_solver
+
+G = 9.81
+MS, MU, KS, CS, KT = 250.0, 37.5, 15825.0, 1500.0, 163250.0    # the Golden Car, ms = 250 kg
+FST = (MS + MU) * G
+V = 20.0                     # m/s
+H, LB, S0 = 0.05, 1.0, 4.0   # bump height, length (m) and where it starts (from the car's start)
+# the beam: a light, flexible span (f1 ≈ 1.8 Hz), so that it takes part in the hop
+LBEAM, EI, MUB = 20.0, 1.0e8, 500.0
+T_END = 0.33                 # the hop: off at 0.24 s, back at 0.29 s, the peak after
+
+
+class Bump:
+    """r(s) = H/2 (1 − cos 2π(s − s0)/LB) on [s0, s0 + LB], 0 elsewhere, with exact r′, r″
+    (the roughness ``evaluate`` interface)."""
+
+    smooth = False
+
+    def __init__(self, s0):
+        self.s0 = float(s0)
+        self.length = math.inf
+
+    def evaluate(self, s, track=None):
+        s = np.atleast_1d(np.asarray(s, float))
+        x = s - self.s0
+        on = (x >= 0.0) & (x <= LB)
+        k = 2.0 * math.pi / LB
+        r = np.where(on, 0.5 * H * (1.0 - np.cos(k * x)), 0.0)
+        dr = np.where(on, 0.5 * H * k * np.sin(k * x), 0.0)
+        d2r = np.where(on, 0.5 * H * k * k * np.cos(k * x), 0.0)
+        return r, dr, d2r
+
+
+def _road(x):
+    """(r, r′) of the bump at distance x from the car's start (scalar)."""
+    r, dr, _ = Bump(S0).evaluate(x)
+    return float(r[0]), float(dr[0])
+
+
+def reference(n_modes: int):
+    """(separation time, landing time, peak landing force) of the first hop, by solve_ivp with
+    events; ``n_modes`` = 0: rigid road; else the car starts at the beam's left support."""
+    om = np.array([(n * math.pi / LBEAM) ** 2 * math.sqrt(EI / MUB) for n in range(1, n_modes + 1)])
+    mmod = MUB * LBEAM / 2.0
+
+    n = np.arange(1, n_modes + 1)
+
+    def kin(t, y):
+        """(Z, Ż, φ(x)) of the road under the tyre: the bump plus the beam."""
+        x = V * t
+        r, dr = _road(x)
+        eta, etad = y[4: 4 + n_modes], y[4 + n_modes:]
+        phi = np.sin(n * math.pi * x / LBEAM)
+        dphi = n * math.pi / LBEAM * np.cos(n * math.pi * x / LBEAM)
+        return r + phi @ eta, V * dr + phi @ etad + V * (dphi @ eta), phi
+
+    def force(t, y):          # total tyre force (no tyre damping in the Golden Car)
+        return FST - KT * (y[2] - kin(t, y)[0])
+
+    def rhs(t, y, air):
+        zs, vs, zw, vw = y[:4]
+        F = 0.0 if air else force(t, y)
+        fs = KS * (zs - zw) + CS * (vs - vw)
+        out = np.empty_like(y)
+        out[0], out[2] = vs, vw
+        out[1] = -fs / MS
+        out[3] = (fs + F - FST) / MU
+        phi = kin(t, y)[2]
+        out[4: 4 + n_modes] = y[4 + n_modes:]
+        # the beam carries F at the contact (downwards); u = 0 is the unloaded beam
+        out[4 + n_modes:] = -om ** 2 * y[4: 4 + n_modes] - F * phi / mmod
+        return out
+
+    def phase(t0, y0, air, events, t1=T_END + 0.1):
+        return solve_ivp(rhs, (t0, t1), y0, args=(air,), events=events, method="DOP853",
+                         rtol=1e-11, atol=1e-13, max_step=2e-4)
+
+    def leaves(t, y, air):
+        return force(t, y)
+    leaves.terminal, leaves.direction = True, -1
+
+    def lands(t, y, air):
+        return force(t, y)
+    lands.terminal, lands.direction = True, 1
+
+    def peak(t, y, air):      # dF/dt = kt (Ż − ż_w) = 0 after landing: the first maximum
+        return KT * (kin(t, y)[1] - y[3])
+    peak.terminal, peak.direction = True, -1
+
+    y0 = np.zeros(4 + 2 * n_modes)
+    a = phase(0.0, y0, False, [leaves])
+    t_sep = float(a.t_events[0][0])
+    b = phase(t_sep, a.y_events[0][0], True, [lands])
+    t_land = float(b.t_events[0][0])
+    c = phase(t_land, b.y_events[0][0], False, [peak])
+    t_pk, y_pk = float(c.t_events[0][0]), c.y_events[0][0]
+    return t_sep, t_land, force(t_pk, y_pk)
+
+
+def vbgen_hop(dt, beam: bool, solver="fast", **kw):
+    """vbgen's run: the car over the bump with contact: unilateral; returns (log, forces)."""
+    if beam:
+        lane = BeamLane(LBEAM, EI, MUB, n_el=40, approach=10.0, exit=20.0)
+        start = lane.bridge_start
+        M, K = lane.M, lane.K
+        C = 0 * M
+    else:
+        lane, start = GroundLane(), 0.0
+        M, C, K = sp.identity(1), sp.csc_matrix((1, 1)), sp.identity(1)
+    veh = Vehicle("qc", quarter_car(MS, MU, KS, CS, KT, 0.0), lane, Bump(start + S0),
+                  start=start, speed=SpeedLaw.constant(V))
+    system = CoupledSystem(M, C, K, [veh])
+    F = []
+    log = run(system, make_integrator("wilson", dt), make_solver(solver),
+              int(round(T_END / dt)), record=lambda k, st, f: F.append(f[0][0]),
+              contact="unilateral", **kw)
+    return log, np.array(F)
+
+
+def first_hop(log):
+    ev = log.contact["events"]
+    sep = next(e for e in ev if e["kind"] == "separation")
+    land = next(e for e in ev if e["kind"] == "landing")
+    return sep["t"], land["t"], land["landing_force"], land["flight_time"]
+
+
+@pytest.mark.parametrize("beam", [False, True], ids=["rigid_road", "ss_beam"])
+def test_hop_matches_event_driven_reference(beam):
+    """Flight time, landing time and peak landing force within 1 % of the event-driven
+    reference; the errors fall as Δt halves (first order: the event is located to a step)."""
+    t_sep, t_land, f_peak = reference(20 if beam else 0)
+    flight = t_land - t_sep
+    errs = []
+    for dt in (4e-4, 2e-4, 1e-4):
+        log, F = vbgen_hop(dt, beam)
+        assert log.complete, log.stop_reason
+        s, l, fp, fl = first_hop(log)
+        assert F.min() >= 0.0                       # never tensile
+        e = (abs(fl - flight) / flight, abs(l - t_land) / t_land, abs(fp - f_peak) / f_peak)
+        print(f"dt = {dt:g}: flight {fl:.5f} (ref {flight:.5f}), landing {l:.5f} "
+              f"(ref {t_land:.5f}), peak {fp:.1f} N (ref {f_peak:.1f} N), rel. errors {e}")
+        errs.append(e)
+    errs = np.array(errs)
+    assert np.all(errs[-1] < 0.01), errs[-1]
+    ratio = errs[0].sum() / errs[-1].sum()
+    print("error ratio over two halvings:", ratio)
+    assert ratio > 2.0
+
+
+def test_fast_and_reference_solvers_agree_through_a_hop():
+    """The fast solver (vehicle inverse replaced, bridge factorisation kept) and the reference
+    solver (whole system assembled each step) give the same hop on the beam, to 1e-9."""
+    lf, Ff = vbgen_hop(4e-4, True)
+    lr, Fr = vbgen_hop(4e-4, True, solver="reference")
+    assert lf.contact["separations"] == lr.contact["separations"] >= 1
+    assert np.max(np.abs(Ff - Fr)) < 1e-9 * FST
+
+
+def test_iterations_settle_and_a_limit_of_one_stops_the_run():
+    """A hop needs a second solve at its separation and at its landing (and at no other
+    step); with max_iterations = 1 the run stops at the separation, marked incomplete."""
+    log, F = vbgen_hop(4e-4, False)
+    it = log.contact["iterations"]
+    assert log.complete and it["max"] <= it["limit"] == 20
+    assert it["steps_iterated"] == log.contact["separations"] + log.contact["landings"] >= 2
+    assert it["max"] == 2
+    stop, _ = vbgen_hop(4e-4, False, max_iterations=1)
+    assert not stop.complete
+    assert "did not settle in 1 iterations" in stop.stop_reason and "qc/tyre" in stop.stop_reason
+    t_sep = first_hop(log)[0]
+    assert stop.steps_done == int(t_sep / 4e-4)        # stopped in the separation's step
+
+
+EXAMPLE = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples" / "sprung_mass_beam"
+
+
+def _scenario(tmp_path, contact_text: str):
+    """The sprung-mass example with a ``contact:`` line, as a file in tmp_path (its line is
+    the file's last)."""
+    text = (EXAMPLE / "scenario.yaml").read_text()
+    text = text.replace("bridge: bridge.yaml", f"bridge: {EXAMPLE / 'bridge.yaml'}")
+    text = text.replace("../../vehicles/", f"{EXAMPLE.parents[1] / 'vehicles'}/")
+    path = tmp_path / "scenario.yaml"
+    path.write_text(text + "\n" + contact_text + "\n")
+    return path, len(path.read_text().splitlines())
+
+
+def test_unilateral_without_separation_equals_linear(tmp_path):
+    """No tyre leaves the road on the sprung-mass example: every recorded history of the
+    unilateral run equals the linear run's to 1e-12 (relative to its largest value)."""
+    from vbgen import simulate
+    runs = {}
+    for model in ("linear", "unilateral"):
+        path, _ = _scenario(tmp_path, f"contact: {model}")
+        runs[model] = simulate(path, progress=False)
+    lin, uni = runs["linear"], runs["unilateral"]
+    assert uni.summary["contact"]["separations"] == 0 and lin.summary["contact"] == {"model": "linear"}
+    assert uni.summary["contact"]["iterations"]["max"] == 1
+    for name, var in lin.dataset.data_vars.items():
+        if var.dtype.kind == "f":
+            a, b = var.values, uni.dataset[name].values
+            scale = max(float(np.max(np.abs(a))), 1e-300)
+            assert np.max(np.abs(a - b)) <= 1e-12 * scale, name
+
+
+@pytest.mark.parametrize("text, what", [
+    ("contact: elastic", "unknown contact model 'elastic'"),
+    ("contact: 3", "unknown contact model 3"),
+    ("contact: {model: unilateral, max_iterations: 0}", "max_iterations"),
+    ("contact: {model: unilateral, tolerance: 1}", "unknown key 'tolerance'"),
+])
+def test_bad_contact_values_are_refused_with_file_and_line(tmp_path, text, what):
+    path, line = _scenario(tmp_path, text)
+    from vbgen.study.scenario import load_scenario
+    with pytest.raises(InputError) as err:
+        load_scenario(path)
+    msg = str(err.value)
+    assert what in msg and f"{path}:{line}" in msg and "Fix:" in msg, msg
