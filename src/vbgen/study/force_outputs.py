@@ -64,7 +64,17 @@ _RUN_NAMES = frozenset({
     "bridge_rotation", "bridge_angular_velocity", "bridge_angular_acceleration",
     "bridge_static_rotation", "vehicle_rotation_dof", "vehicle_rotation_dof_unit",
     "vehicle_rotation_dof_kind", "vehicle_rotation", "vehicle_angular_velocity",
-    "vehicle_angular_acceleration", "rotation_output", "static_rotation"})
+    "vehicle_angular_acceleration", "rotation_output", "static_rotation",
+    # the vehicles' positions and the deck's ends, for the plots (study/positions.py)
+    "vehicle", "vehicle_position", "vehicle_lane", "vehicle_direction", "deck_start", "deck_end",
+    "vehicle_contact_span", "contact_x", "contact_axle", "contact_static_force",
+    # comfort: (study/comfort.py, comfort_dataset)
+    "comfort_point", "comfort_axis", "comfort_weighting", "comfort_vehicle", "comfort_body",
+    "comfort_weighted_rms", "comfort_vdv", "comfort_mtvv", "comfort_peak", "comfort_crest_factor",
+    "comfort_av", "comfort_vdv_total", "comfort_category", "comfort_complete",
+    "comfort_crest_factor_above_9",
+    # a sweep run's label (study/provenance.py, label_run)
+    "run", "run_index"})
 
 
 def _nearest(value, choices) -> str:
