@@ -8,3 +8,19 @@ axes:
   speeds_kmh: [40, 60, 80]
   seeds: {start: 1, count: 5}
 retries: 0
+# Not in the paper: the 60 and 80 km/h runs again with unilateral tyre contact (docs/contact.md),
+# since on this road the linear contact turns tensile in every one of them. Wilson-theta at this
+# step cannot take them: its tyre contact set stops settling within 2 s of the run (at 0.005 s
+# still within 16 s). So they use Newmark's average acceleration at the same 0.02 s, and the
+# linear runs are made once more with it, like for like. `also:` is the case study's own key
+# (docs/case_study.md, "Tyre contact models"): the runs above keep their ids; these 20 give
+# contact_models.csv and leave Table 2 and the force tables as they are.
+also:
+  - set: {integrator: {method: newmark, dt: 0.02}}
+    axes:
+      speeds_kmh: [60, 80]
+      seeds: {start: 1, count: 5}
+  - set: {contact: unilateral, integrator: {method: newmark, dt: 0.02}}
+    axes:
+      speeds_kmh: [60, 80]
+      seeds: {start: 1, count: 5}

@@ -208,8 +208,126 @@ def test_casestudy_command_writes_tables_and_figures(tmp_path):
     assert float(row["mean"]) == pytest.approx(expect, rel=1e-12)
     assert float(row["paper"]) == 0.281
     _check_force_tables(out, summ, stored)
+    assert not (out / "contact_models.csv").exists()      # no also: run sets
     # a second call finds the run complete and does not rerun it
     assert main(["casestudy", str(study), "-o", str(out), "--quiet"]) == 0
+
+
+def _short_lift_off_study(tmp_path) -> Path:
+    """One truck for 2 s at 80 km/h on a rough road (A_r = 80e-6, where its tyres turn
+    tensile under the linear contact), Newmark: the study's own run is linear, its ``also:``
+    run set the same with unilateral contact."""
+    d = base_scenario()
+    d["vehicles"] = d["vehicles"][:1]
+    d["vehicles"][0]["start"] = 190.0
+    d["end"] = {"time": 2.0}
+    d["roughness"]["Ar"] = 80e-6
+    d["integrator"] = {"method": "newmark", "dt": 0.02}
+    study = tmp_path / "study.yaml"
+    study.write_text("scenario: " + json.dumps(d) + "\naxes:\n  speeds_kmh: [80]\n  seeds: [1]\n"
+                     "also:\n  - set: {contact: unilateral}\n    axes:\n      speeds_kmh: [80]\n"
+                     "      seeds: [1]\n")
+    return study
+
+
+def test_casestudy_contact_models_table_against_the_runs(tmp_path):
+    """contact_models.csv of a linear and a unilateral run: every value against the run's own
+    response.nc (maxima of the histories, eq. (37) computed here from the dynamic and static
+    uz) and summary.json (the unilateral events); the unilateral run's tyre forces are never
+    tensile, the linear run's smallest is at or below every lift-off its summary lists, and each
+    listed lift-off force is the recorded force at that time. Table 2 has the linear run only."""
+    import xarray as xr
+
+    from vbgen.study.provenance import without_run
+
+    study = _short_lift_off_study(tmp_path)
+    out = tmp_path / "out"
+    assert main(["casestudy", str(study), "-o", str(out), "--quiet"]) == 0
+    summ = json.loads((out / "summary.json").read_text())
+    assert [r["contact"] for r in summ["runs"]] == ["linear", "unilateral"]
+    rows = list(csv.DictReader((out / "contact_models.csv").open()))
+    assert {r["contact"] for r in rows} == {"linear", "unilateral"}
+    assert {r["integrator"] for r in rows} == {"newmark, Δt = 0.02 s"}
+    t2 = next(r for r in csv.DictReader((out / "table2.csv").open())
+              if r["key"] == "deck_vertical_displacement" and r["speed_kmh"] == "80")
+    assert t2["n"] == "1"             # the also: run is not in Table 2
+    for run in summ["runs"]:
+        folder = out / "runs" / run["run_id"]
+        stored = json.loads((folder / "summary.json").read_text())
+        with xr.open_dataset(folder / "response.nc", engine="h5netcdf") as ds:
+            ds = without_run(ds.load())
+        expect = _contact_expect(ds, stored)
+        got = {r["key"]: r for r in rows if r["contact"] == run["contact"]}
+        assert set(got) == set(expect)
+        for key, value in expect.items():
+            if value is None:
+                assert got[key]["n"] == "0", key
+            else:
+                assert got[key]["n"] == "1" and float(got[key]["mean"]) == pytest.approx(
+                    value, rel=1e-9, abs=1e-12), key
+        cf = ds["contact_force"]
+        if run["contact"] == "unilateral":
+            assert float(cf.min()) >= 0.0 and float(cf.min()) == 0.0    # some tyre in the air
+            assert stored["contact"]["separations"] > 0 and stored["lift_off"] == []
+        else:
+            lift = stored["lift_off"]
+            assert lift and len(lift) == stored["lift_off_events"]
+            assert float(cf.min()) <= min(e["force_N"] for e in lift) < 0.0
+            for e in lift:
+                f = cf.sel(contact=f"{e['vehicle']}/{e['contact']}").sel(time=e["t"], method="nearest")
+                assert float(f) == pytest.approx(e["force_N"], rel=1e-9)
+    assert "## Tyre contact models (not in the paper)" in (out / "table2.md").read_text()
+    assert [r["key"] for r in summ["contact_models"]["rows"]] == [r["key"] for r in rows]
+
+
+def test_bad_run_set_is_reported_with_its_line(tmp_path):
+    """The shipped study with two mistakes in its second ``also:`` run set (an unknown key, a
+    negative speed): both reported at once, each at its line in the copy (counted here)."""
+    text = (EX / "study.yaml").read_text().replace("scenario: scenario.yaml",
+                                                   f"scenario: {EX / 'scenario.yaml'}")
+    head, sep, tail = text.rpartition("  - set: {contact: unilateral")
+    assert sep
+    tail = tail.replace("speeds_kmh: [60, 80]", "speeds_kmh: [-60, 80]", 1)
+    study = tmp_path / "study.yaml"
+    study.write_text(head + sep + tail.replace("    axes:", "    axis: {}\n    axes:", 1))
+    lines = study.read_text().splitlines()
+    with pytest.raises(InputError) as err:
+        cs.load_study(study)
+    got = {(p.line, p.key, p.message) for p in err.value.problems}
+    assert got == {(next(i for i, s in enumerate(lines, 1) if "axis: {}" in s), "also[1].axis",
+                    "unknown key 'axis' in a run set"),
+                   (next(i for i, s in enumerate(lines, 1) if "[-60, 80]" in s),
+                    "also[1].axes.speeds_kmh", "speeds_kmh must be positive numbers")}, got
+
+
+def _contact_expect(ds, stored) -> dict:
+    """The contact-model table's values of one run, computed here from its response.nc and,
+    for the unilateral events, its summary.json (None: the run has no such value)."""
+    out = {}
+    for p in ("A", "B"):
+        uz = ds["bridge_displacement"].sel(output=f"{p}.uz").values
+        us = ds["static_displacement"].sel(output=f"{p}.uz").values
+        rot = {"rotation_output": f"{p}.section_rotation"}
+        out[f"{p}.uz"] = np.max(np.abs(uz))
+        out[f"{p}.uz.acceleration"] = np.max(np.abs(ds["bridge_acceleration"].sel(output=f"{p}.uz").values))
+        out[f"{p}.section_rotation"] = np.max(np.abs(ds["bridge_rotation"].sel(rot).values))
+        out[f"{p}.section_rotation.acceleration"] = np.max(np.abs(
+            ds["bridge_angular_acceleration"].sel(rot).values))
+        out[f"I_{p}"] = (np.max(np.abs(uz)) - np.max(np.abs(us))) / np.max(np.abs(us))
+    dof = {"vehicle_dof": "truck1/tractor.z"}
+    out["vehicle.z"] = np.max(np.abs(ds["vehicle_displacement"].sel(dof).values))
+    out["vehicle.z.acceleration"] = np.max(np.abs(ds["vehicle_acceleration"].sel(dof).values))
+    cf = ds["contact_force"].values
+    out["contact_force_max"], out["contact_force_min"] = cf.max(), cf.min()
+    out["lift_off_events"] = len(stored["lift_off"])
+    events = stored["contact"].get("events")
+    uni = stored["contact"]["model"] == "unilateral"
+    land = [e for e in events or [] if e["kind"] == "landing"]
+    out["separations"] = sum(e["kind"] == "separation" for e in events) if uni else None
+    out["landings"] = len(land) if uni else None
+    out["longest_flight_s"] = max(e["flight_time"] for e in land) if uni else None
+    out["largest_landing_force_N"] = max(e["landing_force"] for e in land) if uni else None
+    return out
 
 
 def _eq37(q, qs, dead):

@@ -129,6 +129,10 @@ class StudyBase:
     vehicle_output: tuple[str, str]              # (vehicle name, DOF name) or ("", "")
     roughness: dict
     contact_forces: bool = True
+    #: the runs of the study's own axes come first, then those of its ``also:`` run sets
+    #: (:func:`_run_sets`); None: every run is the study's own. Table 2 and the force tables
+    #: are of the study's own runs; the run sets add the contact-model table.
+    main_runs: int | None = None
 
 
 def study_outputs(data: dict, file: str) -> StudyBase:
@@ -174,10 +178,109 @@ def load_study(path: str | Path):
     """
     from . import sweep
 
-    spec = sweep.load_sweep(path)
+    spec = sweep.load_sweep(path, extra_keys=STUDY_KEYS)
     runs = sweep.expand(spec)
     sweep.check_runs(spec, runs, name_sweep=False)   # problems worded as vbgen simulate's
-    return spec, runs, study_outputs(spec.base, spec.base_file or str(path))
+    base = study_outputs(spec.base, spec.base_file or str(path))
+    extra = _run_sets(Path(path), spec, runs)
+    if extra:      # after the study's own runs, whose ids (resumable folders) stay as they were
+        import dataclasses
+        base = dataclasses.replace(base, main_runs=len(runs))
+    return spec, runs + extra, base
+
+
+#: The study file's keys beside a sweep file's (:data:`vbgen.study.sweep.SWEEP_KEYS`).
+STUDY_KEYS = ("also",)
+#: The keys of one ``also:`` run set.
+RUN_SET_KEYS = ("description", "set", "axes", "zip")
+
+
+def _run_sets(path: Path, spec, runs: list) -> list:
+    """The runs of the study file's ``also:`` run sets, numbered after ``runs``.
+
+    A run set is ``{set: {FIELD: VALUE, ...}, axes: {...}, zip: ...}``: the base scenario with
+    the ``set`` fields (field paths as a sweep axis writes them; the last key may be new, e.g.
+    ``contact``), then its own axes over it, expanded and checked as the sweep's axes are
+    (:func:`vbgen.study.sweep.expand`, :func:`~vbgen.study.sweep.check_runs`). A run's inputs
+    are the ``set`` fields and its axis values. InputError with every problem of the sets.
+    """
+    import dataclasses
+
+    from ..errors import InputError, Problem, ProblemCollector
+    from ..validate import unknown_keys
+    from ..yamlio import load_yaml
+    from . import sweep
+
+    node = load_yaml(path).get("also")
+    if node is None:
+        return []
+    problems = ProblemCollector(str(path))
+    fix = "write also: [{set: {contact: unilateral}, axes: {speeds_kmh: [60, 80]}}]"
+    if not node.is_list() or not node.value:
+        problems.add(node.line, "also", "also must be a non-empty list of run sets", fix)
+        problems.raise_if_any()
+    subs = []
+    for item in node.elements():
+        if not item.is_map():
+            problems.add(item.line, item.path, "a run set must be a mapping", fix)
+            continue
+        unknown_keys(item, RUN_SET_KEYS, problems.problems, "a run set")
+        base, fields = _set_base(spec.base, item, problems)
+        axes = sweep._parse_axes(item, base, Path(spec.base_dir), problems)
+        groups = sweep._zip_groups(item, axes, problems)
+        if axes and not problems:
+            sweep._too_many(math.prod(len(axes[g[0]].values) for g in groups), item, problems,
+                            what="the product of the run set's axes' lengths")
+        subs.append((fields, dataclasses.replace(spec, base=base, axes=tuple(axes),
+                                                 groups=tuple(groups),
+                                                 lines=sweep._sweep_lines(item))))
+    problems.raise_if_any()
+    out, seen = [], {r.run_id: r.index for r in runs}
+    for fields, sub in subs:
+        sub_runs = sweep.expand(sub)
+        sweep.check_runs(sub, sub_runs, name_sweep=False)
+        for r in sub_runs:
+            index = len(runs) + len(out)
+            if r.run_id in seen:
+                raise InputError(Problem(str(path), node.line, "also",
+                                         f"runs {seen[r.run_id]} and {index} have identical inputs",
+                                         "remove the run set's values that the study already runs"))
+            seen[r.run_id] = index
+            out.append(sweep.RunSpec(index, {**fields, **r.inputs}, r.scenario, r.run_id))
+    return out
+
+
+def _set_base(base: dict, item, problems) -> tuple[dict, dict]:
+    """(a copy of the base scenario with a run set's ``set`` fields, those fields as inputs)."""
+    import copy
+
+    from . import sweep
+
+    out, fields = copy.deepcopy(base), {}
+    sn = item.get("set")
+    if sn is None:
+        return out, fields
+    if not sn.is_map():
+        problems.add(sn.line, sn.path, "set must be a mapping of field path → value",
+                     "write set: {contact: unilateral}")
+        return out, fields
+    for key, vnode in sn.items():
+        try:
+            tokens = sweep.parse_path(str(key))
+        except ValueError as exc:
+            problems.add(vnode.line, vnode.path, str(exc), "write a field path like contact "
+                         "or integrator.dt")
+            continue
+        paths, miss = sweep._expand_path(out, tokens, may_be_new=1)
+        if miss:
+            problems.add(vnode.line, vnode.path, f"set names a field the base scenario cannot "
+                         f"take: {miss}", "give a scenario field (docs/scenario-format.md)")
+            continue
+        value = sweep._plain(vnode.value)
+        for p in paths:
+            sweep.set_path(out, p, copy.deepcopy(value))
+        fields[str(key)] = value
+    return out, fields
 
 
 # ----------------------------------------------------------------------------------------------
@@ -246,7 +349,11 @@ def run_scenario(data: dict, base_dir: str | Path, *, file: str = "<scenario>",
                "dt": s["dt"], "duration_s": n_steps * s["dt"], "speed_kmh": speed * 3.6,
                "seed": seed, "solver": s["solver"], "warnings": list(s.get("warnings", []))[:20],
                "lift_off_events": len(s.get("lift_off", [])),
+               "lift_off": list(s.get("lift_off", [])),      # linear contact: each tensile turn
                "min_contact_force_N": float(np.nanmin(cf)) if base.contact_forces and cf.size else None,
+               "max_contact_force_N": float(np.nanmax(cf)) if base.contact_forces and cf.size else None,
+               # the tyre contact model; unilateral: separations, landings, events (contact.md)
+               "contact": dict(s.get("contact") or {"model": "linear"}),
                "forces": {"rows": force_rows, "stays": stays},
                "timings": timings}
     if "provenance" in s:     # simulate's, the run function a rerun calls named (provenance.md)
@@ -935,10 +1042,14 @@ def _force_impacts(summary: dict) -> dict:
     return {k: v.get("I") for k, v in (summary.get("forces") or {}).get("rows", {}).items()}
 
 
-def write_outputs(outdir: Path, spec, runs, records, datasets, base: StudyBase) -> dict:
-    """Tables, figures and the study report (returned; ``run_study`` writes summary.json)."""
+def write_outputs(outdir: Path, spec, all_runs, all_records, datasets, base: StudyBase) -> dict:
+    """Tables, figures and the study report (returned; ``run_study`` writes summary.json).
+    Table 2, the impact factors, the force tables and the figures are of the study's own runs;
+    with ``also:`` run sets the contact-model table compares them (:func:`write_contact_tables`)."""
     from ..atomic import write_atomic
 
+    n_main = len(all_runs) if base.main_runs is None else base.main_runs
+    runs, records = all_runs[:n_main], all_records[:n_main]
     points = [p[0] for p in base.points]
     rows = table2(records, points)
     # every section point of the scenario, B first (the paper gives its impact factors at B);
@@ -957,19 +1068,140 @@ def write_outputs(outdir: Path, spec, runs, records, datasets, base: StudyBase) 
                    for inp, n in lifts) + "\n")
     forces, forces_md = write_force_tables(outdir, records)
     md += forces_md
+    contact, contact_md = write_contact_tables(outdir, all_runs, all_records, datasets, base)
+    md += contact_md
     write_atomic(outdir / "table2.md", "# Table 2: maximum responses (vbgen vs Guo & Xu 2001)\n\n" + md)
     figs, profile_stats = write_figures(outdir, runs, records, datasets, base)
     return {"study": spec.file, "table2": rows, "impact_factors": imp, "forces": forces,
+            **({"contact_models": contact} if contact else {}),
             "figures": figs, "road_profiles": profile_stats,
             "runs": [{"run_id": r.run_id, "inputs": r.inputs, "status": rec["status"],
+                      "contact": _variant(r.scenario)[0], "set": "study" if i < n_main else "also",
                       "elapsed_s": rec.get("elapsed_s"),
                       "impact_factors": rec["summary"].get("impact_factors"),
                       "force_impact_factors": _force_impacts(rec["summary"]),
                       "lift_off_events": rec["summary"].get("lift_off_events"),
                       "min_contact_force_N": rec["summary"].get("min_contact_force_N"),
                       "warnings": rec["summary"].get("warnings", [])[:3]}
-                     for r, rec in zip(runs, records)],
+                     for i, (r, rec) in enumerate(zip(all_runs, all_records))],
             "table2_text": md}
+
+
+def _variant(scenario: dict) -> tuple[str, str]:
+    """(tyre contact model, integrator as 'method, Δt = dt s') of a run's scenario; the
+    scenario loader's defaults where it gives none (linear, Wilson-θ)."""
+    c = scenario.get("contact", "linear")
+    model = str(c.get("model", "linear") if isinstance(c, dict) else c)
+    integ = scenario.get("integrator") if isinstance(scenario.get("integrator"), dict) else {}
+    dt, method = integ.get("dt"), str(integ.get("method", "wilson"))
+    return model, (f"{method}, Δt = {float(dt):g} s"
+                   if isinstance(dt, (int, float)) and not isinstance(dt, bool) else method)
+
+
+def _contact_quantities(base: StudyBase) -> list[tuple[str, str, str]]:
+    """The rows of contact_models.csv: (key, quantity, unit). Deck maxima at every section
+    point as Table 2 reads them, eq. (37) there, the vehicle output, the tyre forces' extremes
+    over the whole run and the contact events."""
+    rows = []
+    for p in (b[0] for b in base.points):
+        rows += [(f"{p}.uz", f"deck vertical displacement at {p}", "m"),
+                 (f"{p}.uz.acceleration", f"deck vertical acceleration at {p}", "m/s²"),
+                 (f"{p}.section_rotation", f"deck torsional displacement at {p}", "rad"),
+                 (f"{p}.section_rotation.acceleration", f"deck torsional acceleration at {p}",
+                  "rad/s²"),
+                 (f"I_{p}", f"impact factor at {p}, eq. (37)", "1")]
+    name, dof = base.vehicle_output
+    if name:
+        rows += [("vehicle.z", f"vehicle vertical displacement ({name} {dof})", "m"),
+                 ("vehicle.z.acceleration", f"vehicle vertical acceleration ({name} {dof})", "m/s²")]
+    return rows + [
+        ("contact_force_max", "largest tyre contact force (every tyre, whole run)", "N"),
+        ("contact_force_min", "smallest tyre contact force (every tyre, whole run)", "N"),
+        ("lift_off_events", "tyre forces turning tensile (linear: lift-off warnings)", "1"),
+        ("separations", "separations (unilateral: a tyre leaves the road)", "1"),
+        ("landings", "landings (unilateral)", "1"),
+        ("longest_flight_s", "longest flight of a tyre (unilateral)", "s"),
+        ("largest_landing_force_N", "largest landing force, first peak (unilateral)", "N")]
+
+
+def _contact_values(summary: dict, ds) -> dict:
+    """One run's values of :func:`_contact_quantities` (None where the run has none: the
+    unilateral events of a linear run)."""
+    out = {k: v.get("max_abs") for k, v in summary.get("outputs", {}).items()}
+    out.update({f"I_{p}": v for p, v in summary.get("impact_factors", {}).items()})
+    if ds is not None and "contact_force" in ds:
+        cf = np.asarray(ds["contact_force"].values, float)
+        if np.isfinite(cf).any():
+            out["contact_force_max"], out["contact_force_min"] = float(np.nanmax(cf)), float(np.nanmin(cf))
+    out["lift_off_events"] = summary.get("lift_off_events")
+    c = summary.get("contact") or {}
+    if c.get("model") == "unilateral":
+        out.update({k: c.get(k) for k in ("separations", "landings", "longest_flight_s",
+                                          "largest_landing_force_N")})
+    return out
+
+
+def contact_table(runs, records, datasets, base: StudyBase) -> list[dict]:
+    """Per quantity (:func:`_contact_quantities`), speed of the ``also:`` runs and variant
+    (tyre contact model and integrator, :func:`_variant`): mean / std / min / max over the
+    complete runs, the study's own runs at that speed included. [] without ``also:`` runs."""
+    n_main = len(runs) if base.main_runs is None else base.main_runs
+    speeds = sorted({_speed_kmh(rec) for rec in records[n_main:]} - {None})
+    groups: dict[tuple, list[dict]] = {}
+    for r, rec in zip(runs, records):
+        if rec["status"] == "complete" and _speed_kmh(rec) in speeds:
+            vals = _contact_values(rec["summary"], datasets.get(r.run_id))
+            groups.setdefault((_speed_kmh(rec), *_variant(r.scenario)), []).append(vals)
+    variants = list(dict.fromkeys(_variant(r.scenario) for r in runs))
+    rows = []
+    for key, label, unit in _contact_quantities(base):
+        for speed in speeds:
+            for model, integ in variants:
+                vals = groups.get((speed, model, integ))
+                if vals is None:
+                    continue
+                st = _stats([v.get(key) for v in vals])
+                rows.append({"key": key, "quantity": label, "unit": unit, "speed_kmh": speed,
+                             "contact": model, "integrator": integ, "runs": len(vals), **st})
+    return rows
+
+
+def contact_markdown(rows: list[dict]) -> str:
+    """The contact-model table as Markdown: one column per variant, forces in kN."""
+    variants = list(dict.fromkeys((r["contact"], r["integrator"]) for r in rows))
+    cells: dict[tuple, dict] = {(r["key"], r["speed_kmh"], r["contact"], r["integrator"]): r
+                                for r in rows}
+    intro = ("The study's `also:` runs beside its own at the same speeds (not in the paper; "
+             "docs/contact.md, docs/case_study.md). Per variant (tyre contact model, "
+             "integrator): mean ± std (min – max), n over the complete runs; — where a "
+             "variant has no such value (the unilateral events of a linear run).")
+    lines = ["## Tyre contact models (not in the paper)", "", intro, "",
+             "| quantity | speed (km/h) | " + " | ".join(f"{m} contact, {i}" for m, i in variants) + " |",
+             "|---|---|" + "---|" * len(variants)]
+    for key, speed in dict.fromkeys((r["key"], r["speed_kmh"]) for r in rows):
+        first = next(r for r in rows if r["key"] == key)
+        unit, f = _SHOWN_UNIT.get(first["unit"], (first["unit"], 1.0))
+        shown = []
+        for m, i in variants:
+            c = cells.get((key, speed, m, i))
+            shown.append("" if c is None else "—" if not c["n"] else
+                         f"{_fmt(c['mean'] * f)} ± {_fmt(c['std'] * f, 2)} ({_fmt(c['min'] * f)} – "
+                         f"{_fmt(c['max'] * f)}), {c['n']}")
+        lines.append(f"| {first['quantity']} ({unit}) | {speed} | " + " | ".join(shown) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def write_contact_tables(outdir: Path, runs, records, datasets, base: StudyBase) -> tuple[dict, str]:
+    """contact_models.csv (:func:`contact_table`); the study report's ``contact_models`` entry
+    and the Markdown table2.md appends ({} and '' without ``also:`` runs: nothing written)."""
+    rows = contact_table(runs, records, datasets, base)
+    if not rows:
+        return {}, ""
+    _write_csv(outdir / "contact_models.csv", rows)
+    report = {"note": "not in the paper: the study's also: runs (another tyre contact model) "
+                      "beside its own at the same speeds", "rows": rows,
+              "quantities": {k: {"quantity": q, "unit": u} for k, q, u in _contact_quantities(base)}}
+    return report, "\n" + contact_markdown(rows)
 
 
 # ----------------------------------------------------------------------------------------------

@@ -368,8 +368,9 @@ def _parse_comfort(node: Node, problems: ProblemCollector) -> list[ComfortPoint]
     return parse_comfort(node, problems.problems, default_axis="z")
 
 
-def load_sweep(path: str | Path) -> SweepSpec:
-    """Read and validate a sweep file; every problem is raised together as one InputError."""
+def load_sweep(path: str | Path, extra_keys: tuple[str, ...] = ()) -> SweepSpec:
+    """Read and validate a sweep file; every problem is raised together as one InputError.
+    ``extra_keys``: top-level keys a caller reads itself (the case study's ``also:``)."""
     path = Path(path)
     root = load_yaml(path)
     problems = ProblemCollector(str(path))
@@ -377,7 +378,7 @@ def load_sweep(path: str | Path) -> SweepSpec:
         problems.add(1, "", "a sweep file must be a mapping",
                      "give scenario: and axes: at the top level")
         problems.raise_if_any()
-    unknown_keys(root, SWEEP_KEYS, problems.problems, "the sweep file")
+    unknown_keys(root, SWEEP_KEYS + tuple(extra_keys), problems.problems, "the sweep file")
     base, base_dir = _base_scenario(root, path, problems)
     retries = number(root, "retries", problems.problems, nonneg=True, integer=True,
                      default=DEFAULT_RETRIES, fix="write e.g. retries: 2")
