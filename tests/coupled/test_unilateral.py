@@ -58,8 +58,9 @@ def _road(x):
 
 
 def reference(n_modes: int):
-    """(separation time, landing time, peak landing force) of the first hop, by solve_ivp with
-    events; ``n_modes`` = 0: rigid road; else the car starts at the beam's left support."""
+    """(separation time, landing time, peak landing force, closing speed of the tyre at the
+    landing) of the first hop, by solve_ivp with events; ``n_modes`` = 0: rigid road; else the
+    car starts at the beam's left support."""
     om = np.array([(n * math.pi / LBEAM) ** 2 * math.sqrt(EI / MUB) for n in range(1, n_modes + 1)])
     mmod = MUB * LBEAM / 2.0
 
@@ -111,13 +112,13 @@ def reference(n_modes: int):
     a = phase(0.0, y0, False, [leaves])
     t_sep = float(a.t_events[0][0])
     b = phase(t_sep, a.y_events[0][0], True, [lands])
-    t_land = float(b.t_events[0][0])
-    c = phase(t_land, b.y_events[0][0], False, [peak])
+    t_land, y_land = float(b.t_events[0][0]), b.y_events[0][0]
+    c = phase(t_land, y_land, False, [peak])
     t_pk, y_pk = float(c.t_events[0][0]), c.y_events[0][0]
-    return t_sep, t_land, force(t_pk, y_pk)
+    return t_sep, t_land, force(t_pk, y_pk), abs(kin(t_land, y_land)[1] - y_land[3])
 
 
-def vbgen_hop(dt, beam: bool, solver="fast", **kw):
+def vbgen_hop(dt, beam: bool, solver="fast", method="wilson", **kw):
     """vbgen's run: the car over the bump with contact: unilateral; returns (log, forces)."""
     if beam:
         lane = BeamLane(LBEAM, EI, MUB, n_el=40, approach=10.0, exit=20.0)
@@ -131,7 +132,7 @@ def vbgen_hop(dt, beam: bool, solver="fast", **kw):
                   start=start, speed=SpeedLaw.constant(V))
     system = CoupledSystem(M, C, K, [veh])
     F = []
-    log = run(system, make_integrator("wilson", dt), make_solver(solver),
+    log = run(system, make_integrator(method, dt), make_solver(solver),
               int(round(T_END / dt)), record=lambda k, st, f: F.append(f[0][0]),
               contact="unilateral", **kw)
     return log, np.array(F)
@@ -144,25 +145,37 @@ def first_hop(log):
     return sep["t"], land["t"], land["landing_force"], land["flight_time"]
 
 
-@pytest.mark.parametrize("beam", [False, True], ids=["rigid_road", "ss_beam"])
-def test_hop_matches_event_driven_reference(beam):
+@pytest.mark.parametrize("beam, method", [(False, "wilson"), (True, "wilson"),
+                                          (False, "newmark")],
+                         ids=["rigid_road", "ss_beam", "rigid_road_newmark"])
+def test_hop_matches_event_driven_reference(beam, method):
     """Flight time, landing time and peak landing force within 1 % of the event-driven
-    reference; the errors fall as Δt halves (first order: the event is located to a step)."""
-    t_sep, t_land, f_peak = reference(20 if beam else 0)
+    reference; the errors fall as Δt halves (first order: the event is located to a step).
+    With Wilson-θ (checked at t_n + θΔt, the event kept in the step whose set it changed) an
+    event time is off by up to (θ − 1)Δt, so there each event lies within Δt of the reference
+    and the peak force's error falls as Δt halves. Recorded forces: never tensile with Newmark (checked at t_{n+1}); with Wilson-θ (checked
+    at t_n + θΔt) a tensile record only within (θ − 1)Δt of a landing, of at most
+    k_t·(θ − 1)Δt·(the reference's closing speed at the landing), +5 % (docs/contact.md)."""
+    t_sep, t_land, f_peak, v_close = reference(20 if beam else 0)
+    wilson = method == "wilson"
     flight = t_land - t_sep
     errs = []
     for dt in (4e-4, 2e-4, 1e-4):
-        log, F = vbgen_hop(dt, beam)
+        log, F = vbgen_hop(dt, beam, method=method)
         assert log.complete, log.stop_reason
         s, l, fp, fl = first_hop(log)
-        assert F.min() >= 0.0                       # never tensile
+        if not wilson:
+            assert F.min() >= 0.0                   # never tensile
+        else:
+            assert F.min() >= -1.05 * KT * 0.4 * dt * v_close, (F.min(), dt)
+            assert abs(s - t_sep) <= dt and abs(l - t_land) <= dt, (s, t_sep, l, t_land, dt)
         e = (abs(fl - flight) / flight, abs(l - t_land) / t_land, abs(fp - f_peak) / f_peak)
         print(f"dt = {dt:g}: flight {fl:.5f} (ref {flight:.5f}), landing {l:.5f} "
               f"(ref {t_land:.5f}), peak {fp:.1f} N (ref {f_peak:.1f} N), rel. errors {e}")
         errs.append(e)
     errs = np.array(errs)
     assert np.all(errs[-1] < 0.01), errs[-1]
-    ratio = errs[0].sum() / errs[-1].sum()
+    ratio = errs[0, 2] / errs[-1, 2] if wilson else errs[0].sum() / errs[-1].sum()
     print("error ratio over two halvings:", ratio)
     assert ratio > 2.0
 
@@ -188,7 +201,9 @@ def test_iterations_settle_and_a_limit_of_one_stops_the_run():
     assert not stop.complete
     assert "did not settle in 1 iterations" in stop.stop_reason and "qc/tyre" in stop.stop_reason
     t_sep = first_hop(log)[0]
-    assert stop.steps_done == int(t_sep / 4e-4)        # stopped in the separation's step
+    # stopped in the separation's step: the one whose check, at t_n + θΔt (Wilson-θ, θ = 1.4),
+    # is the first after the separation
+    assert stop.steps_done == int((t_sep - 0.4 * 4e-4) / 4e-4)
 
 
 EXAMPLE = __import__("pathlib").Path(__file__).resolve().parents[2] / "examples" / "sprung_mass_beam"
@@ -236,3 +251,45 @@ def test_bad_contact_values_are_refused_with_file_and_line(tmp_path, text, what)
         load_scenario(path)
     msg = str(err.value)
     assert what in msg and f"{path}:{line}" in msg and "Fix:" in msg, msg
+
+
+TING_KAU = EXAMPLE.parent / "ting_kau"
+
+
+def _ting_kau_80(method: str):
+    """The Ting Kau case-study run at 80 km/h, roughness seed 1 (study.yaml's axis values),
+    with contact: unilateral, shortened to its first two trucks and 2.5 s; summary.json's
+    contact entry and completeness."""
+    from vbgen import simulate
+    from vbgen.yamlio import load_yaml
+    d = load_yaml(TING_KAU / "scenario.yaml").plain()
+    d["bridge"] = str(TING_KAU / "bridge.yaml")
+    d["vehicles"] = d["vehicles"][:2]
+    for v in d["vehicles"]:
+        v["vehicle"] = str((TING_KAU / v["vehicle"]).resolve())
+        v["speed_kmh"] = 80
+    d["roughness"]["seed"] = 1
+    d["contact"] = "unilateral"
+    d["end"] = {"time": 2.5}
+    d["outputs"] = {"points": d["outputs"]["points"]}
+    d["integrator"] = ({"method": "wilson", "theta": 1.4, "dt": 0.02} if method == "wilson"
+                       else {"method": "newmark", "dt": 0.02})
+    s = simulate(d, base_dir=TING_KAU, progress=False).summary
+    return s["complete"], s.get("error"), s["contact"]
+
+
+def test_wilson_grazing_tyre_settles_on_the_ting_kau_run():
+    """Regression (Wilson-θ checked at t_{n+1} cycled here: truck2's front tyres flipped at
+    every solve and the run stopped at t = 1.92 s). Checked where the step solves, every step
+    settles in at most two solves, and the rear-axle hop of truck1 near t = 0.97 s is found
+    within one step (0.02 s) of a second integrator's (Newmark, checked at t_{n+1})."""
+    done, err, c = _ting_kau_80("wilson")
+    assert done, err
+    assert c["iterations"]["max"] <= 2
+    ok_n, err_n, cn = _ting_kau_80("newmark")
+    assert ok_n, err_n
+
+    def first(events):
+        return next(e["t"] for e in events if e["kind"] == "separation"
+                    and e["vehicle"] == "truck1" and e["tyre"] == "contact5_left")
+    assert abs(first(c["events"]) - first(cn["events"])) <= 0.02

@@ -12,8 +12,9 @@ balanced there).
 
 Each step is exact for its active set: :meth:`UnilateralContact.step` solves the step with
 the current set, reads every tyre's total force (in contact) or penetration (in the air) at
-t_{n+1}, updates the set and solves the step again from the same start state until the set
-no longer changes (at most ``max_iterations`` solves; else the run stops, incomplete).
+the time where the step imposes equilibrium (t_{n+1}; t_n + θΔt for Wilson-θ, whose solved
+state that is), updates the set and solves the step again from the same start state until the
+set no longer changes (at most ``max_iterations`` solves; else the run stops, incomplete).
 
 The bridge's factorisation is never touched: a tyre in the air is masked out of the fleet's
 contact slots before the stamps (``Fleet.stamp`` calls :meth:`UnilateralContact.before_stamp`
@@ -28,9 +29,10 @@ import time
 
 import numpy as np
 
-from ..solve.integrators import State
+from ..solve.integrators import State, WilsonTheta
 
-__all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "tyre_problems"]
+__all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
+           "tyre_problems"]
 
 #: The contact models of a scenario's ``contact:`` key (docs/scenario-format.md).
 MODELS = ("linear", "unilateral")
@@ -62,6 +64,21 @@ def tyre_problems(veh) -> list[str]:
         if why:
             out.append(f"vehicle {veh.name!r}, contact {name!r}: " + "; ".join(why))
     return out
+
+
+def collocation_state(integ, plan, state: State, x) -> State | None:
+    """The state a Wilson-θ step solves, at τ = plan.t_eval = t_n + θΔt, from its solution
+    x = u(τ) and its start ``state`` (the step's own relations, solve/integrators.py); None for
+    the other methods, whose x is the state at t_{n+1}, where they are checked. The contact is
+    checked there because the step's equations hold there, not at the interpolated t_{n+1}
+    (docs/contact.md, "Where the check is made")."""
+    if not isinstance(integ, WilsonTheta):
+        return None
+    T = integ.theta * integ.dt
+    du = np.asarray(x, float) - state.u
+    v = (3.0 / T) * du - 2.0 * state.v - (0.5 * T) * state.a
+    a = (6.0 / T ** 2) * du - (6.0 / T) * state.v - 2.0 * state.a
+    return State(plan.t_eval, np.asarray(x, float), v, a)
 
 
 class _Tyres:
@@ -113,6 +130,7 @@ class UnilateralContact:
         # last settled state, and the trial value that first flipped a tyre in this step
         self._val = [None] * len(fleets)
         self._prev = [None] * len(fleets)
+        self._t_val = self._t_prev = None    # the times of _val and _prev (the check times)
         self._flip: dict = {}
         self.t_check = 0.0
 
@@ -192,7 +210,12 @@ class UnilateralContact:
             new = State(t1, new.u, new.v, new.a)
             t_next = next_plan.t_eval if step + 1 < loop.n_steps else None
             c = time.perf_counter()
-            changed = self._check(new, t_next)
+            # checked where the step's equations hold (Wilson-θ: t_n + θΔt, not the
+            # extrapolated t_{n+1}, where a grazing tyre had no self-consistent set)
+            at = collocation_state(integ, plan, state, x)
+            changed = self._check(new if at is None else at, t_next)
+            if not changed and at is not None:
+                self._record(new, t_next)
             self.t_check += time.perf_counter() - c
             if not changed:
                 self._its.append(it)
@@ -214,6 +237,7 @@ class UnilateralContact:
         nveh = len(self.system.vehicles)
         out = [None] * nveh
         self._last_change = []
+        self._t_val = state.t
         changed = False
         for k, f in enumerate(self.fleets):
             F, _ = f.forces(state, t_next)
@@ -246,6 +270,17 @@ class UnilateralContact:
         self._cached = (state, t_next, out)
         return changed
 
+    def _record(self, state, t_next) -> None:
+        """The forces to record at t_{n+1} when the check was at another time (Wilson-θ): each
+        tyre's total force at the state, the tyres in the air at zero (docs/contact.md)."""
+        out = [None] * len(self.system.vehicles)
+        for k, f in enumerate(self.fleets):
+            F, _ = f.forces(state, t_next)
+            F = np.where(self.air[k], 0.0, F)
+            for vi, sl in f.cslices:
+                out[vi] = F[sl]
+        self._cached = (state, t_next, out)
+
     def _spring(self, f, state, cs) -> np.ndarray:
         """The tyre spring force Fst_j + Kvc_jᵀq + k_j Z_j of contacts ``cs`` at the state
         (slot 1 of the fleet holds their kinematics): positive when the tyre penetrates."""
@@ -269,20 +304,25 @@ class UnilateralContact:
 
     def _event_time(self, k: int, c: int, t0: float, dt: float) -> float:
         """When in the step [t0, t0 + dt] the tyre's state changed: the zero of the line
-        through its value at t0 (force in contact, spring force in the air) and the trial
-        value that flipped it at t0 + dt; t0 when t0's value is not known."""
+        through its value at the previous check (force in contact, spring force in the air;
+        at t0, or t0 + (θ−1)Δt for Wilson-θ) and the trial value that flipped it at this
+        check (t0 + dt, or t0 + θΔt), kept inside the step (the set holds over the step and
+        its record at t0 + dt); t0 when the first is not known."""
         prev, flip = self._prev[k], self._flip.get((k, c))
         if prev is None or flip is None or not np.isfinite(prev[c]) or prev[c] == flip:
             return t0
-        theta = prev[c] / (prev[c] - flip)
-        return t0 + dt * min(max(theta, 0.0), 1.0)
+        s = min(max(prev[c] / (prev[c] - flip), 0.0), 1.0)
+        ta, tb = self._t_prev, self._t_val
+        if ta is None or tb is None or not tb > ta:
+            ta, tb = t0, t0 + dt
+        return min(ta + (tb - ta) * s, t0 + dt)
 
     def _commit(self, start, t0: float, dt: float) -> None:
         """Log the separations and landings of the step [t0, t0 + dt] that just settled (the
         set holds over the whole step; the event time is interpolated, :meth:`_event_time`)
         and follow each landing's force to its first peak (its landing force)."""
         if not self._stepped and not self._peak:     # nothing happened, nothing to follow
-            self._prev = list(self._val)
+            self._prev, self._t_prev = list(self._val), self._t_val
             return
         names = [(v.name, v.contact_names) for v in self.system.vehicles]
         forces = self._cached[2]
@@ -310,6 +350,7 @@ class UnilateralContact:
                     self._peak[(vi, j)] = (ev, F)
                 self.events.append(ev)
         self._prev = list(self._val)     # fresh arrays of each check, not written again
+        self._t_prev = self._t_val
 
     def forces(self, state, t_next):
         """The recorded forces of this state (those of the last check, the tyres in the air
