@@ -10,11 +10,12 @@ axes:
 retries: 0
 # Not in the paper: the 60 and 80 km/h runs again with unilateral tyre contact (docs/contact.md),
 # since on this road the linear contact turns tensile in every one of them. Wilson-theta at this
-# step cannot take them: its tyre contact set stops settling within 2 s of the run (at 0.005 s
-# still within 16 s). So they use Newmark's average acceleration at the same 0.02 s, and the
-# linear runs are made once more with it, like for like. `also:` is the case study's own key
-# (docs/case_study.md, "Tyre contact models"): the runs above keep their ids; these 20 give
-# contact_models.csv and leave Table 2 and the force tables as they are.
+# step decides the contact at t + 1.4*dt and records the state at t + dt, extrapolated from
+# there: its recorded tyre forces then still reach -20 kN. So these runs use Newmark's average
+# acceleration at the same 0.02 s, which records none, and the linear runs are made once more
+# with it, like for like. `also:` is the case study's own key (docs/case_study.md, "Tyre contact
+# models"): the runs above keep their ids; these 20 give contact_models.csv and leave Table 2
+# and the force tables as they are.
 also:
   - set: {integrator: {method: newmark, dt: 0.02}}
     axes:

@@ -271,11 +271,24 @@ def _ting_kau_80(method: str):
     d["roughness"]["seed"] = 1
     d["contact"] = "unilateral"
     d["end"] = {"time": 2.5}
-    d["outputs"] = {"points": d["outputs"]["points"]}
+    d["outputs"] = {"points": d["outputs"]["points"], "contact_forces": True}
     d["integrator"] = ({"method": "wilson", "theta": 1.4, "dt": 0.02} if method == "wilson"
                        else {"method": "newmark", "dt": 0.02})
-    s = simulate(d, base_dir=TING_KAU, progress=False).summary
+    res = simulate(d, base_dir=TING_KAU, progress=False)
+    _check_tensile_record_is_said(res)
+    s = res.summary
     return s["complete"], s.get("error"), s["contact"]
+
+
+def _check_tensile_record_is_said(res):
+    """The smallest recorded force of the contact histories (read here from the dataset) is
+    the summary's min_recorded_force_N when below zero, and then the run warns with it; a run
+    whose record never turns tensile (Newmark) reports 0 and does not warn."""
+    low = min(0.0, float(np.min(res.dataset["contact_force"].values)))
+    c = res.summary["contact"]
+    assert c["min_recorded_force_N"] == pytest.approx(low, rel=1e-12, abs=1e-9)
+    said = [w for w in res.summary["warnings"] if "unilateral contact under Wilson-theta" in w]
+    assert bool(said) == (low < 0.0), (low, said)
 
 
 def test_wilson_grazing_tyre_settles_on_the_ting_kau_run():

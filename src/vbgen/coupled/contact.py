@@ -133,6 +133,9 @@ class UnilateralContact:
         self._t_val = self._t_prev = None    # the times of _val and _prev (the check times)
         self._flip: dict = {}
         self.t_check = 0.0
+        #: the smallest force recorded at t_{n+1} of a tyre in contact: below zero only under
+        #: Wilson-θ, whose record is extrapolated from t + θΔt (docs/contact.md)
+        self.min_recorded = 0.0
 
     # -- the set ----------------------------------------------------------------------------
     def any_air(self) -> bool:
@@ -277,6 +280,7 @@ class UnilateralContact:
         for k, f in enumerate(self.fleets):
             F, _ = f.forces(state, t_next)
             F = np.where(self.air[k], 0.0, F)
+            self.min_recorded = min(self.min_recorded, float(F.min(initial=0.0)))
             for vi, sl in f.cslices:
                 out[vi] = F[sl]
         self._cached = (state, t_next, out)
@@ -372,4 +376,5 @@ class UnilateralContact:
                                "mean": float(its.mean()) if its.size else 0.0,
                                "steps_iterated": int(np.sum(its > 1)),
                                "limit": self.max_iterations},
+                "min_recorded_force_N": self.min_recorded,
                 "events": list(self.events)}

@@ -106,7 +106,7 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     # the static companion's K⁻¹ cᵀ, the time loop (solver setup, steps and recording)
     summary["timers"].update({"scenario": t_scenario - t_start, "setup": t_setup - t_scenario,
                               "loop": t_loop - t_setup})
-    summary["warnings"] = list(sc.warnings) + lift_msgs
+    summary["warnings"] = list(sc.warnings) + lift_msgs + _tensile_record_warning(log)
     from .comfort import comfort_outputs
     ds = comfort_outputs(sc, arr, ds, summary)        # ISO 2631-1, docs/comfort.md
     from .netcdf import cf_variables
@@ -114,6 +114,21 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     from .provenance import collect, record
     record(collect(sc, solver=solver), summary, ds)   # docs/provenance.md
     return Results(ds, summary, summary["warnings"])
+
+
+def _tensile_record_warning(log) -> list[str]:
+    """Unilateral contact under Wilson-θ decides the contact at t + θΔt, where the step solves
+    equilibrium; the recorded state at t + Δt is extrapolated from there, and a tyre in contact
+    can show a tensile force in it. Said, with its size, rather than hidden."""
+    low = (log.contact or {}).get("min_recorded_force_N", 0.0)
+    if not low < 0.0:
+        return []
+    msg = (f"unilateral contact under Wilson-theta: a recorded tyre force reaches {low:.4g} N "
+           "(the contact is decided at t + theta*dt, where the step solves equilibrium; the "
+           "recorded state at t + dt is extrapolated from it). Newmark records none; a smaller "
+           "dt shrinks it (docs/contact.md)")
+    _warnings.warn(msg, LiftOffWarning, stacklevel=3)
+    return [msg]
 
 
 def _linear_solver(sc):
