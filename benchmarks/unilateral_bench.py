@@ -1,11 +1,11 @@
 """Unilateral tyre contact benchmark (issue 16; figures in docs/performance.md, "Unilateral
 tyre contact").
 
-    python benchmarks/unilateral_bench.py            # ≈ 2 min on 2 shared cores
+    python benchmarks/unilateral_bench.py            # 9 pairs per case, ≈ 1 min on 2 cores
     python benchmarks/unilateral_bench.py --repeat 1 # one pair per case
 
 Two shipped examples, each run with ``contact: linear`` and ``contact: unilateral`` alternately
-(``--repeat`` pairs, the medians and every pair's ratio reported), the time loop only
+(``--repeat`` pairs; the minima and the medians reported; under Wilson-θ and Newmark), the time loop only
 (``summary["timers"]["loop"]``: the solver's set-up, the steps and the record):
 
 * no separation: examples/truck_3d_beam (tractor–trailer, ISO class A, 60 km/h) and
@@ -66,20 +66,25 @@ def pairs(data, base, repeat: int):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--repeat", type=int, default=9)
     args = ap.parse_args()
     one(*scenario("sprung_mass_beam"), "unilateral")   # compile and warm every kernel first
-    cases = [("truck_3d_beam", {}), ("sprung_mass_beam", {})]
-    print("| case | steps | linear loop (s) | unilateral loop (s) | ratio (median) | pair ratios |"
-          " separations |")
-    print("|---|---|---|---|---|---|---|")
-    for name, ch in cases:
-        data, base = scenario(name, **ch)
+    cases = [("truck_3d_beam", "wilson"), ("sprung_mass_beam", "wilson"),
+             ("truck_3d_beam", "newmark"), ("sprung_mass_beam", "newmark")]
+    print("| case | integrator | steps | linear loop, min (s) | unilateral loop, min (s) | "
+          "ratio of the minima | ratio of the medians | separations |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name, method in cases:
+        data, base = scenario(name)
+        if method == "newmark":     # the example's own dt, if it gives one
+            data["integrator"] = {"method": "newmark",
+                                  **{k: v for k, v in data["integrator"].items() if k == "dt"}}
         lin, uni, (a, b) = pairs(data, base, args.repeat)
-        ratios = [u / v for u, v in zip(uni, lin)]
-        print(f"| {name} | {b['steps']} | {statistics.median(lin):.3f} | "
-              f"{statistics.median(uni):.3f} | {statistics.median(uni) / statistics.median(lin):.3f}"
-              f" | {', '.join(f'{r:.3f}' for r in ratios)} | {b['contact']['separations']} |")
+        # the minimum over the pairs is the least disturbed run of each (a shared machine only
+        # ever adds time); the medians beside it
+        print(f"| {name} | {method} | {b['steps']} | {min(lin):.4f} | {min(uni):.4f} | "
+              f"{min(uni) / min(lin):.3f} | {statistics.median(uni) / statistics.median(lin):.3f}"
+              f" | {b['contact']['separations']} |")
     data, base = scenario("truck_3d_beam", roughness={"class": "E"},
                           vehicles=[{**yaml.safe_load((ROOT / "examples" / "truck_3d_beam" /
                                                         "scenario.yaml").read_text())

@@ -28,6 +28,7 @@ from __future__ import annotations
 import time
 
 import numpy as np
+from numba import njit
 
 from ..solve.integrators import State, WilsonTheta
 
@@ -66,19 +67,34 @@ def tyre_problems(veh) -> list[str]:
     return out
 
 
-def collocation_state(integ, plan, state: State, x) -> State | None:
+def collocation_state(integ, plan, state: State, x, out=None) -> State | None:
     """The state a Wilson-θ step solves, at τ = plan.t_eval = t_n + θΔt, from its solution
     x = u(τ) and its start ``state`` (the step's own relations, solve/integrators.py); None for
     the other methods, whose x is the state at t_{n+1}, where they are checked. The contact is
     checked there because the step's equations hold there, not at the interpolated t_{n+1}
-    (docs/contact.md, "Where the check is made")."""
+    (docs/contact.md, "Where the check is made"). ``out``: two arrays for its velocity and
+    acceleration (reused by the caller from step to step)."""
     if not isinstance(integ, WilsonTheta):
         return None
-    T = integ.theta * integ.dt
-    du = np.asarray(x, float) - state.u
-    v = (3.0 / T) * du - 2.0 * state.v - (0.5 * T) * state.a
-    a = (6.0 / T ** 2) * du - (6.0 / T) * state.v - 2.0 * state.a
-    return State(plan.t_eval, np.asarray(x, float), v, a)
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    if out is None:
+        out = (np.empty_like(x), np.empty_like(x))
+    v, a = out
+    _wilson_rates(x, state.u, state.v, state.a, integ.theta * integ.dt, v, a)
+    return State(plan.t_eval, x, v, a)
+
+
+@njit(cache=True)
+def _wilson_rates(x, u, v, a, T, v_out, a_out):  # pragma: no cover - compiled
+    """Wilson-θ's velocity and acceleration at τ = t + T from u(τ) = x, in one pass without
+    temporaries (a step's check runs every step: numpy's five temporaries of the full state
+    were a fifth of the check's time)."""
+    c1, c2, c3 = 3.0 / T, 0.5 * T, 6.0 / (T * T)
+    c4 = 6.0 / T
+    for i in range(x.shape[0]):
+        du = x[i] - u[i]
+        v_out[i] = c1 * du - 2.0 * v[i] - c2 * a[i]
+        a_out[i] = c3 * du - c4 * v[i] - 2.0 * a[i]
 
 
 class _Tyres:
@@ -136,6 +152,7 @@ class UnilateralContact:
         #: the smallest force recorded at t_{n+1} of a tyre in contact: below zero only under
         #: Wilson-θ, whose record is extrapolated from t + θΔt (docs/contact.md)
         self.min_recorded = 0.0
+        self._rates = None      # collocation_state's velocity and acceleration, reused
 
     # -- the set ----------------------------------------------------------------------------
     def any_air(self) -> bool:
@@ -172,6 +189,8 @@ class UnilateralContact:
     def before_stamp(self, fleet) -> None:
         """Mask the tyres in the air out of the fleet's slot 0 (their bridge blocks, road load
         and low-rank column vanish); the slot is then re-evaluated at its next use."""
+        if self.n_air == 0:      # the usual step: every tyre on the road, nothing to mask
+            return
         air = self.air[self._fid[id(fleet)]]
         if air.any():
             fleet.dofs_e0[air] = -1
@@ -180,6 +199,8 @@ class UnilateralContact:
     def after_stamp(self, fleet) -> None:
         """The vehicle load of the tyres in the air: remove the road terms the stamp wrote
         (pv = −Σ_j Kvc_j r_j + Cvc_j u r'_j) and add Kvc_j·Fst_j/k_j (docs/contact.md)."""
+        if self.n_air == 0:
+            return
         air = self.air[self._fid[id(fleet)]]
         if not air.any():
             return
@@ -215,8 +236,11 @@ class UnilateralContact:
             c = time.perf_counter()
             # checked where the step's equations hold (Wilson-θ: t_n + θΔt, not the
             # extrapolated t_{n+1}, where a grazing tyre had no self-consistent set)
-            at = collocation_state(integ, plan, state, x)
-            changed = self._check(new if at is None else at, t_next)
+            if self._rates is None or self._rates[0].shape != state.u.shape:
+                self._rates = (np.empty_like(state.u), np.empty_like(state.u))
+            at = collocation_state(integ, plan, state, x, self._rates)
+            # (at t + θΔt without the look-ahead: the stamps' kinematics of that time serve)
+            changed = self._check(new, t_next) if at is None else self._check(at, None)
             if not changed and at is not None:
                 self._record(new, t_next)
             self.t_check += time.perf_counter() - c
@@ -279,7 +303,8 @@ class UnilateralContact:
         out = [None] * len(self.system.vehicles)
         for k, f in enumerate(self.fleets):
             F, _ = f.forces(state, t_next)
-            F = np.where(self.air[k], 0.0, F)
+            if self.n_air:
+                F = np.where(self.air[k], 0.0, F)
             self.min_recorded = min(self.min_recorded, float(F.min(initial=0.0)))
             for vi, sl in f.cslices:
                 out[vi] = F[sl]

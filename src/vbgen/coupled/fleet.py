@@ -727,14 +727,20 @@ class Fleet:
         """Contact forces (all contacts,) of the fleet's vehicles at the state (state.t) and
         the contacts whose force has just turned tensile, as (vehicle index, contact, force).
 
-        ``t_next``: the next step's t_eval, evaluated in the same lane and roughness call."""
-        self.evaluate(state.t, 1, t_next)
+        ``t_next``: the next step's t_eval, evaluated in the same lane and roughness call.
+        Without it, a time whose kinematics the stamps left in slot 0 is read from there
+        (Wilson-θ's unilateral contact check at t + θΔt: not evaluated twice)."""
+        k = 1
+        if t_next is None and self.tag[1] != state.t and self.tag[0] == state.t:
+            k = 0
+        else:
+            self.evaluate(state.t, 1, t_next)
         if self.fast_forces:
             nct = self.nct
             F = np.empty(nct)
-            d, _, N, dN, d2N, r, dr, d2r = self.slot[1]
-            n_new = _fleet_forces(self.coff, d, N, dN, d2N, r, dr, d2r, self.uv[1],
-                                  self.av[1], state.u, state.v, state.a, self.voff, self.nvs,
+            d, _, N, dN, d2N, r, dr, d2r = self.slot[k]
+            n_new = _fleet_forces(self.coff, d, N, dN, d2N, r, dr, d2r, self.uv[k],
+                                  self.av[k], state.u, state.v, state.a, self.voff, self.nvs,
                                   self.Fst, self.Kvc, self.Cvc, self.kvoff, self.Kcc, self.Ccc,
                                   self.kcoff, self.Mc, F, self.lifted, self.new_lift)
             new = ([self.owner[c] + (float(F[c]),) for c in self.new_lift[:n_new].tolist()]

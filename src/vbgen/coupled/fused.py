@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "fca51c24f9fc8515904c0ce17a0349d1f232eeb98d7282a8891210664fe8a9d5"
+DEPENDENCIES_SHA256 = "35f8873928a445e16365556e4e66ca7f274aa98ef0f9b822de79dcd458accf16"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
