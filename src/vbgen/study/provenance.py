@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import os
 import platform
 import time
@@ -154,22 +153,10 @@ def collect(sc, *, solver: str | None = None, run_function: str = RUN_FUNCTIONS[
 
 
 def _jsonable(x: Any) -> Any:
-    """Plain JSON values: numpy scalars → Python, tuples → lists, non-finite floats → text
-    ("inf", "-inf", "nan"), so nothing is lost in strict JSON."""
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if hasattr(x, "item") and not isinstance(x, (str, bytes)):
-        try:
-            x = x.item()
-        except (TypeError, ValueError):
-            return str(x)
-    if isinstance(x, float) and not math.isfinite(x):
-        return str(x)
-    if x is None or isinstance(x, (str, int, float, bool)):
-        return x
-    return str(x)
+    """Plain JSON values that keep every value: non-finite floats as text ("inf", "nan")
+    (:func:`vbgen.study.jsonable.plain_json`)."""
+    from .jsonable import plain_json
+    return plain_json(x, nonfinite_as_text=True)
 
 
 def record(prov: dict, summary: dict, dataset) -> None:

@@ -110,15 +110,6 @@ def was_interrupted(summary: dict) -> bool:
 
 
 def _jsonable(x):
-    if isinstance(x, dict):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, (np.floating, float)):
-        v = float(x)
-        return v if math.isfinite(v) else None
-    if isinstance(x, np.integer):
-        return int(x)
-    if isinstance(x, np.bool_):
-        return bool(x)
-    return x
+    """summary.json's values (NaN/Inf → null): :func:`vbgen.study.jsonable.plain_json`."""
+    from .jsonable import plain_json
+    return plain_json(x)

@@ -920,19 +920,10 @@ def dataset_bytes(dataset: Any) -> tuple[bytes, str]:
 # storing runs
 # ----------------------------------------------------------------------------------------------
 def _json_safe(obj: Any) -> Any:
-    """NaN/Inf → None, numpy scalars → Python, so the JSON files are strict JSON."""
-    if isinstance(obj, dict):
-        return {str(k): _json_safe(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [_json_safe(v) for v in obj]
-    if hasattr(obj, "item") and not isinstance(obj, (str, bytes)):
-        try:
-            obj = obj.item()
-        except (TypeError, ValueError):
-            pass
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+    """NaN/Inf → None, numpy scalars → Python, so the JSON files are strict JSON
+    (:func:`vbgen.study.jsonable.plain_json`)."""
+    from .jsonable import plain_json
+    return plain_json(obj)
 
 
 def _write_json(path: Path, obj: Any) -> None:
