@@ -138,8 +138,8 @@ def units_of_columns(ds, var: str) -> list[str]:
         if unit is None:    # columns of several units: each column's own is in the coordinate
             return base
     else:   # the old mixed variables over vehicle_dof: a rotation ends in roll/pitch/yaw
-        base = ["rad" if str(lab).split(".")[-1] in ("roll", "pitch", "yaw") else "m"
-                for lab in da[dim].values]
+        from .netcdf import is_rotation_dof
+        base = ["rad" if is_rotation_dof(lab) else "m" for lab in da[dim].values]
     return [b + _rate_suffix(var) for b in base]
 
 

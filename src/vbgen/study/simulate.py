@@ -232,7 +232,8 @@ def _progress_bar(progress, sc):
 
 def _dof_unit(dof: str) -> str:
     """"rad" for a rotation DOF ("tractor.pitch"), else "m"."""
-    return "rad" if dof.split(".")[-1] in ("roll", "pitch", "yaw") else "m"
+    from .netcdf import is_rotation_dof
+    return "rad" if is_rotation_dof(dof) else "m"
 
 
 def vehicle_histories(sc, arr) -> tuple[list[str], list[str], dict[str, np.ndarray]]:
