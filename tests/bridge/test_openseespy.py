@@ -71,14 +71,15 @@ def _bridge_3d():
 
 
 def _opensees_results(n_modes: int, loads: list[tuple[int, list[float]]]):
-    """OpenSees's frequencies (Hz) and static displacements {node: ndf values} under ``loads``."""
+    """OpenSees's frequencies (Hz; none for ``n_modes`` 0) and static displacements {node: ndf
+    values} under ``loads``."""
     ops.constraints("Transformation")
     ops.numberer("RCM")
     ops.system("UmfPack")
     ops.integrator("LoadControl", 1.0)
     ops.algorithm("Linear")
     ops.analysis("Static")
-    freqs = np.sqrt(np.array(ops.eigen(n_modes))) / (2 * np.pi)
+    freqs = np.sqrt(np.array(ops.eigen(n_modes))) / (2 * np.pi) if n_modes else np.zeros(0)
     ops.timeSeries("Linear", 1)
     ops.pattern("Plain", 1, 1)
     for node, values in loads:
@@ -172,6 +173,26 @@ def test_live_2d_frame_matches_opensees():
     freqs, disp = _opensees_results(5, loads)
     assert model.dimension == 2
     _assert_same(model, freqs, disp, loads, 2, 5)
+
+
+def test_short_beam_far_from_the_origin_keeps_opensees_axes():
+    """The print rounds coordinates and vecxz to 6 digits: on a 2.7 m beam 12 m from the origin
+    the local y axis they give is off by ≈1e-5, which once decided between it and OpenSees's
+    own axis (a hypothesis frame found it: deflections 1e-5 apart). The live import takes
+    OpenSees's axis, so the deflection agrees to round-off."""
+    ops.wipe()
+    ops.model("basic", "-ndm", 3, "-ndf", 6)
+    ops.node(1, -10.52365358, -1.12437904, 7.46794908)
+    ops.node(2, -10.69801391, 1.57419918, 7.30867248)
+    ops.fix(1, 1, 1, 1, 1, 1, 1)
+    ops.geomTransf("Linear", 1, 0.15206613, 0.79438441, -0.51211971)
+    ops.element("elasticBeamColumn", 1, 1, 2, 0.99732668, 5.83697227e10, 1.50280778e10, 0.177927702,
+                0.22, 0.449984404, 1)
+    loads = [(2, [1.0e4, -2.0e4, -3.0e4, 1.0e3, 2.0e3, -1.0e3])]
+    model = from_openseespy()
+    _, disp = _opensees_results(0, loads)       # no mass: the static deflection alone
+    u_vb = _vbgen_displacements(model, loads, 3)
+    assert np.abs(u_vb[2] - disp[2]).max() <= 1e-12 * np.abs(disp[2]).max()
 
 
 # -- refusals -----------------------------------------------------------------------------------
@@ -276,7 +297,9 @@ def frames(draw):
         props = [draw(_pos) * s for s in (0.5, 3e10, 1.2e10, 0.1, 0.2, 0.3)]
         els.append((v, props, draw(_pos) * 2000.0, draw(st.booleans())))
     fixes = [draw(st.lists(st.sampled_from([0, 1]), min_size=6, max_size=6)) for _ in range(n - 1)]
-    masses = [draw(st.floats(0.0, 5000.0)) for _ in range(n - 1)]
+    # a nodal mass is absent or real: a subnormal mass would count as a massed DOF in vbgen and
+    # be nothing to ARPACK
+    masses = [draw(st.one_of(st.just(0.0), st.floats(100.0, 5000.0))) for _ in range(n - 1)]
     return pts, els, fixes, masses
 
 
@@ -300,8 +323,10 @@ def test_random_frames_match_opensees(frame):
         if m > 0:
             ops.mass(i + 2, m, m, m, 0.1 * m, 0.2 * m, 0.3 * m)
     model = from_openseespy()
-    # ARPACK (OpenSees's eigen solver) needs fewer modes than DOFs with mass
-    n_modes = min(3, model.n_mass_modes() - 1)
+    # OpenSees's ARPACK builds a Krylov space of 2 * n_modes vectors; with a singular mass matrix
+    # that space must fit inside the DOFs that carry mass, or the Arnoldi factorization breaks
+    # down (info -9999). A straight chain with lumped (translational) mass only hits this.
+    n_modes = min(3, (model.n_mass_modes() - 1) // 2)
     assume(n_modes >= 1)
     last = len(pts)
     loads = [(last, [1.0e4, -2.0e4, -3.0e4, 1.0e3, 2.0e3, -1.0e3])]

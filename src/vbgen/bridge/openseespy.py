@@ -392,9 +392,7 @@ def _live_beam(ops, b: dict, ndm: int) -> None:
     for key, pname in names.items():
         b[key] = _exact(b[key], _param(ops, b["tag"], pname))
     if ndm == 3:
-        y = np.asarray(ops.eleResponse(b["tag"], "yaxis"), float)
-        if y.shape == (3,) and np.abs(y - b["yaxis"]).max() <= 1e-5:
-            b["yaxis"] = [float(v) for v in y]
+        b["yaxis"] = _live_yaxis(ops, b)
     if b["massperlength"] > 0:
         L = float(np.linalg.norm(np.subtract(ops.nodeCoord(b["nodes"][1]), ops.nodeCoord(b["nodes"][0]))))
         f1, f2 = (_inertia_column(ops, b["tag"], n) for n in b["nodes"])
@@ -403,6 +401,21 @@ def _live_beam(ops, b: dict, ndm: int) -> None:
         b["massperlength"] = _exact(b["massperlength"], total / L)
         # a lumped mass couples no DOFs of the two nodes; the consistent one does
         b["cmass"] = bool(np.abs(f1[h:h + ndm]).max() > 1e-9 * abs(total))
+
+
+def _live_yaxis(ops, b: dict) -> list[float]:
+    """The beam's local y axis as OpenSees computed it (``eleResponse yaxis``), when that is a
+    unit vector normal to the element axis of the exact node coordinates and near the axis the
+    print gave; else the print's (from the 6-digit vecxz). The print's axis is only a check:
+    its coordinates and vecxz are rounded, which on a short element far from the origin moves
+    it by more than 1e-5, so it must not be what decides between the two."""
+    y = np.asarray(ops.eleResponse(b["tag"], "yaxis"), float)
+    x = np.subtract(ops.nodeCoord(b["nodes"][1]), ops.nodeCoord(b["nodes"][0]))
+    x = x / np.linalg.norm(x)
+    if (y.shape == (3,) and abs(np.linalg.norm(y) - 1.0) <= 1e-9 and abs(float(y @ x)) <= 1e-9
+            and np.abs(y - b["yaxis"]).max() <= 1e-2):
+        return [float(v) for v in y]
+    return b["yaxis"]
 
 
 def _inertia_column(ops, tag: int, node: int) -> np.ndarray:
