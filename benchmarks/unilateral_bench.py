@@ -1,11 +1,12 @@
 """Unilateral tyre contact benchmark (issue 16; figures in docs/performance.md, "Unilateral
 tyre contact").
 
-    python benchmarks/unilateral_bench.py            # 9 pairs per case, ≈ 1 min on 2 cores
+    python benchmarks/unilateral_bench.py            # 15 pairs per case, ≈ 2 min on 2 cores
     python benchmarks/unilateral_bench.py --repeat 1 # one pair per case
 
 Two shipped examples, each run with ``contact: linear`` and ``contact: unilateral`` alternately
-(``--repeat`` pairs; the minima and the medians reported; under Wilson-θ and Newmark), the time loop only
+(``--repeat`` pairs, every other one unilateral first; the ratio of the minima and the
+median of the pairs' ratios reported; under Wilson-θ and Newmark), the time loop only
 (``summary["timers"]["loop"]``: the solver's set-up, the steps and the record):
 
 * no separation: examples/truck_3d_beam (tractor–trailer, ISO class A, 60 km/h) and
@@ -54,10 +55,16 @@ def one(data: dict, base: Path, contact: str):
 
 
 def pairs(data, base, repeat: int):
+    """``repeat`` pairs of (linear, unilateral) loop times; every other pair runs the
+    unilateral model first, so a drift of the machine's speed falls on both alike."""
     lin, uni, last = [], [], None
-    for _ in range(repeat):
-        a = one(data, base, "linear")
-        b = one(data, base, "unilateral")
+    for k in range(repeat):
+        if k % 2:
+            b = one(data, base, "unilateral")
+            a = one(data, base, "linear")
+        else:
+            a = one(data, base, "linear")
+            b = one(data, base, "unilateral")
         lin.append(a["timers"]["loop"])
         uni.append(b["timers"]["loop"])
         last = (a, b)
@@ -66,13 +73,13 @@ def pairs(data, base, repeat: int):
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--repeat", type=int, default=9)
+    ap.add_argument("--repeat", type=int, default=15)
     args = ap.parse_args()
     one(*scenario("sprung_mass_beam"), "unilateral")   # compile and warm every kernel first
     cases = [("truck_3d_beam", "wilson"), ("sprung_mass_beam", "wilson"),
              ("truck_3d_beam", "newmark"), ("sprung_mass_beam", "newmark")]
     print("| case | integrator | steps | linear loop, min (s) | unilateral loop, min (s) | "
-          "ratio of the minima | ratio of the medians | separations |")
+          "ratio of the minima | median of the pairs' ratios | separations |")
     print("|---|---|---|---|---|---|---|---|")
     for name, method in cases:
         data, base = scenario(name)
@@ -82,9 +89,9 @@ def main() -> None:
         lin, uni, (a, b) = pairs(data, base, args.repeat)
         # the minimum over the pairs is the least disturbed run of each (a shared machine only
         # ever adds time); the medians beside it
+        pair_ratio = statistics.median(u / v for u, v in zip(uni, lin))
         print(f"| {name} | {method} | {b['steps']} | {min(lin):.4f} | {min(uni):.4f} | "
-              f"{min(uni) / min(lin):.3f} | {statistics.median(uni) / statistics.median(lin):.3f}"
-              f" | {b['contact']['separations']} |")
+              f"{min(uni) / min(lin):.3f} | {pair_ratio:.3f} | {b['contact']['separations']} |")
     data, base = scenario("truck_3d_beam", roughness={"class": "E"},
                           vehicles=[{**yaml.safe_load((ROOT / "examples" / "truck_3d_beam" /
                                                         "scenario.yaml").read_text())

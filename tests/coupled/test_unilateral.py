@@ -189,6 +189,42 @@ def test_fast_and_reference_solvers_agree_through_a_hop():
     assert np.max(np.abs(Ff - Fr)) < 1e-9 * FST
 
 
+@pytest.mark.parametrize("method", ["wilson", "newmark"])
+def test_quiet_steps_equal_the_general_loop(monkeypatch, method):
+    """A step with every tyre on the road takes a short path (UnilateralContact._quiet_step;
+    Wilson-θ's check at t + θΔt in one compiled call, Fleet.forces_at_collocation). With it
+    switched off every step goes through the general loop. Both give the same hop (events,
+    recorded forces), and the short path took every step it could."""
+    from vbgen.coupled.contact import UnilateralContact
+    calls = {"quiet": 0, "declined": 0}
+    original = UnilateralContact._quiet_step
+
+    def counted(self, *a):
+        new = original(self, *a)
+        calls["quiet" if new is not None else "declined"] += 1
+        return new
+
+    monkeypatch.setattr(UnilateralContact, "_quiet_step", counted)
+    fast_log, fast_F = vbgen_hop(4e-4, True, method=method)
+    n_steps = len(fast_F)
+    monkeypatch.setattr(UnilateralContact, "_quiet_step", lambda self, *a: None)
+    slow_log, slow_F = vbgen_hop(4e-4, True, method=method)
+    # declined: only the steps whose check lifts a tyre; the flights and the landings up to
+    # their force peaks go around it (≈ 200 of the 826 steps here)
+    assert calls["declined"] == fast_log.contact["separations"] >= 1
+    assert calls["quiet"] > 0.7 * n_steps
+    np.testing.assert_allclose(fast_F, slow_F, rtol=0, atol=1e-9 * FST)
+    assert fast_log.contact["min_recorded_force_N"] == pytest.approx(
+        slow_log.contact["min_recorded_force_N"], rel=1e-9, abs=1e-6)
+    for a, b in zip(fast_log.contact["events"], slow_log.contact["events"], strict=True):
+        assert a.keys() == b.keys()
+        for k in a:
+            if isinstance(a[k], float):
+                assert abs(a[k] - b[k]) <= 1e-9 * max(abs(b[k]), 1.0), (k, a[k], b[k])
+            else:
+                assert a[k] == b[k]
+
+
 def test_iterations_settle_and_a_limit_of_one_stops_the_run():
     """A hop needs a second solve at its separation and at its landing (and at no other
     step); with max_iterations = 1 the run stops at the separation, marked incomplete."""

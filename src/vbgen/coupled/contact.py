@@ -97,6 +97,14 @@ def _wilson_rates(x, u, v, a, T, v_out, a_out):  # pragma: no cover - compiled
         a_out[i] = c3 * du - c4 * v[i] - 2.0 * a[i]
 
 
+def _smallest(F: np.ndarray) -> float:
+    """min(F, 0): through a list for the few contacts of most runs (numpy's reduction costs
+    2 µs a call, the list a fraction of that), numpy's for many."""
+    if F.shape[0] <= 64:
+        return min(0.0, *F.tolist())
+    return float(F.min(initial=0.0))
+
+
 class _Tyres:
     """One vehicle's tyre shares: Kt[j], Ct[j] (nv × nv) and the load g[j] (nv,) of a tyre in
     the air, and its base matrices (A_vv of all tyres in contact, bitwise kept)."""
@@ -152,7 +160,13 @@ class UnilateralContact:
         #: the smallest force recorded at t_{n+1} of a tyre in contact: below zero only under
         #: Wilson-θ, whose record is extrapolated from t + θΔt (docs/contact.md)
         self.min_recorded = 0.0
-        self._rates = None      # collocation_state's velocity and acceleration, reused
+        # collocation_state's velocity and acceleration at t + θΔt, reused from step to step
+        self._rates = np.empty((2, system.size))
+        self._n_quiet = 0       # steps that took _quiet_step (one solve each; not in _its)
+        self._search_records = True     # see recorded()
+        # per fleet: two force arrays that the quiet Wilson-θ check writes in turn (its values
+        # become _prev at the commit, read by the next step's event times)
+        self._buffers = [(np.empty(f.nct), np.empty(f.nct)) for f in fleets]
 
     # -- the set ----------------------------------------------------------------------------
     def any_air(self) -> bool:
@@ -220,14 +234,31 @@ class UnilateralContact:
         still changing after ``max_iterations`` solves: the message is ``self.unsettled``)."""
         integ = loop.integ
         t1 = loop.t0 + (step + 1) * integ.dt
+        first = None
+        if self.n_air == 0 and not self._peak and loop.fused is not None:
+            # the usual step (every tyre on the road, no landing force to follow): the
+            # compiled step and one check; its solve serves the general loop if a tyre lifts
+            first = loop.fast_step(step, plan, hM, hC, hK)
+            x, ok, next_plan, c1, c3 = first
+            if not ok:
+                return None, "non-finite", next_plan, c1, c3
+            new = self._quiet_step(integ, plan, state, x, t1,
+                                   next_plan.t_eval if step + 1 < loop.n_steps else None)
+            if new is not None:
+                return new, "ok", next_plan, c1, c3
         start = list(self.air)     # _set replaces the arrays, never writes them
+        self._search_records = True
         if self._flip:
             self._flip = {}
         self._stepped = False
         for it in range(1, self.max_iterations + 1):
             take = (loop.fast_step if loop.fused is not None and not self.any_air()
                     else loop.reference_step)
-            x, ok, next_plan, c1, c3 = take(step, plan, hM, hC, hK)
+            if first is not None:
+                x, ok, next_plan, c1, c3 = first
+                first = None
+            else:
+                x, ok, next_plan, c1, c3 = take(step, plan, hM, hC, hK)
             if not ok:
                 return None, "non-finite", next_plan, c1, c3
             new = integ.update(state, x)
@@ -236,13 +267,15 @@ class UnilateralContact:
             c = time.perf_counter()
             # checked where the step's equations hold (Wilson-θ: t_n + θΔt, not the
             # extrapolated t_{n+1}, where a grazing tyre had no self-consistent set)
-            if self._rates is None or self._rates[0].shape != state.u.shape:
-                self._rates = (np.empty_like(state.u), np.empty_like(state.u))
-            at = collocation_state(integ, plan, state, x, self._rates)
-            # (at t + θΔt without the look-ahead: the stamps' kinematics of that time serve)
-            changed = self._check(new, t_next) if at is None else self._check(at, None)
-            if not changed and at is not None:
-                self._record(new, t_next)
+            if isinstance(integ, WilsonTheta):
+                changed = (not self._quiet_at_collocation(plan.t_eval, x, state,
+                                                          integ.theta * integ.dt)
+                           and self._check(collocation_state(integ, plan, state, x,
+                                                             self._rates), None))
+                if not changed:
+                    self._record(new, t_next)
+            else:
+                changed = self._check(new, t_next)
             self.t_check += time.perf_counter() - c
             if not changed:
                 self._its.append(it)
@@ -255,6 +288,75 @@ class UnilateralContact:
                           "incomplete; a smaller time step helps (docs/contact.md)")
         self._its.append(self.max_iterations)
         return None, "unsettled", next_plan, c1, c3
+
+    def _quiet_step(self, integ, plan, state, x, t1: float, t_next) -> State | None:
+        """The state at t_{n+1} of a step whose set stays as it is, with no more bookkeeping
+        than it needs (this runs every step: the general loop's cost a fifth of a step on a
+        small bridge); None when some tyre would leave the road, which :meth:`step` then
+        decides the general way. Wilson-θ is checked at t + θΔt in one compiled call per fleet
+        and the record computes its forces as in a linear run (:meth:`recorded` follows their
+        smallest); Newmark is checked at t_{n+1} with the forces the record then reuses."""
+        c = time.perf_counter()
+        wilson = type(integ) is WilsonTheta or isinstance(integ, WilsonTheta)
+        if wilson and not self._quiet_at_collocation(plan.t_eval, x, state,
+                                                     integ.theta * integ.dt):
+            self.t_check += time.perf_counter() - c
+            return None
+        new = integ.update(state, x)
+        new = State(t1, new.u, new.v, new.a)
+        if not wilson:
+            out = [None] * len(self.system.vehicles)
+            vals = []
+            for f in self.fleets:
+                F, _ = f.forces(new, t_next)
+                if _smallest(F) < 0.0:
+                    self.t_check += time.perf_counter() - c
+                    return None
+                vals.append(F)
+                for vi, sl in f.cslices:
+                    out[vi] = F[sl]
+            self._val[:] = vals
+            self._last_change = []
+            self._t_val = t1
+            self._cached = (new, t_next, out)
+        self._n_quiet += 1
+        self._prev, self._t_prev = list(self._val), self._t_val      # _commit of a quiet step
+        self.t_check += time.perf_counter() - c
+        return new
+
+    def recorded(self, F, new) -> None:
+        """Follow the smallest force recorded at t_{n+1} (``F``: one fleet's forces, computed
+        by the record of a quiet Wilson-θ step, every tyre on the road; ``new``: the contacts
+        whose force has just turned tensile, Fleet.forces). A tensile record is rare, so F is
+        only searched while one may be there: after a force turned tensile, until a record
+        without one, and after every step of the general loop (its own records are searched,
+        but the lift-off flags of Fleet.forces then follow other times)."""
+        if not (new or self._search_records):
+            return
+        low = _smallest(F)
+        self._search_records = low < 0.0
+        if low < self.min_recorded:
+            self.min_recorded = low
+
+    def _quiet_at_collocation(self, tau: float, x, start, T: float) -> bool:
+        """The usual Wilson-θ step in one compiled call per fleet: every tyre on the road and
+        every force at τ = start.t + T ≥ 0, so the set stays. False when some tyre is in the
+        air, some force is tensile or a fleet cannot take the compiled path: then
+        :meth:`_check` decides, from the state at τ (it gives the same forces)."""
+        if self.n_air:
+            return False
+        vals = []
+        for k, f in enumerate(self.fleets):
+            pair = self._buffers[k]
+            buf = pair[1] if self._prev[k] is pair[0] else pair[0]   # _prev is still read
+            low = f.forces_at_collocation(tau, x, start, T, buf, self._rates)
+            if low is None or low < 0.0:
+                return False
+            vals.append(buf)
+        self._val[:] = vals
+        self._last_change = []
+        self._t_val = tau
+        return True
 
     def _check(self, state, t_next) -> bool:
         """Every tyre at the trial state: in contact it stays while its total force is ≥ 0;
@@ -391,7 +493,7 @@ class UnilateralContact:
 
     def summary(self) -> dict:
         """summary.json's ``contact`` entry (docs/contact.md)."""
-        its = np.array(self._its, np.int64)
+        its = np.concatenate([np.array(self._its, np.int64), np.ones(self._n_quiet, np.int64)])
         sep = [e for e in self.events if e["kind"] == "separation"]
         land = [e for e in self.events if e["kind"] == "landing"]
         return {"model": "unilateral", "separations": len(sep), "landings": len(land),

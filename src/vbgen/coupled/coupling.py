@@ -848,6 +848,8 @@ def _forces_recorder(system: CoupledSystem, fleets, log: RunLog, warn: Callable 
         events = []
         for f in fleets:
             F, new = f.forces(state, t_next)
+            if uni is not None:      # a quiet step's record: every tyre on the road
+                uni.recorded(F, new)
             events.extend(new)
             for vi, sl in f.cslices:
                 out[vi] = F[sl]

@@ -366,6 +366,22 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
     F = Fst + Kvcᵀq + Cvcᵀq̇ + Kcc·Zc + Ccc·Żc + Mc·Z̈c, with q, q̇ at voff[i] of xu, xv and
     the bridge at the contacts from xu, xv, xa. ``lifted`` (per contact) becomes F < 0; the
     contacts where it has just turned True go to ``new``; returns how many."""
+    _fleet_force_values(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, nvs, Fst,
+                        Kvc, Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F)
+    n_new = 0
+    for c in range(F.shape[0]):
+        neg = F[c] < 0.0
+        if neg and not lifted[c]:
+            new[n_new] = c
+            n_new += 1
+        lifted[c] = neg
+    return n_new
+
+
+@njit(cache=True)
+def _fleet_force_values(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, nvs, Fst,
+                        Kvc, Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F):  # pragma: no cover - compiled
+    """The forces of :func:`_fleet_forces` into F, nothing else."""
     for i in range(coff.shape[0] - 1):
         c0 = coff[i]
         nc = coff[i + 1] - c0
@@ -383,14 +399,52 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
             for ii in range(nc):
                 acc += Kcc[kc0 + j * nc + ii] * Z[ii] + Ccc[kc0 + j * nc + ii] * Zd[ii]
             F[c0 + j] = acc + Mc[c0 + j] * Zdd[j]
-    n_new = 0
+
+
+@njit(cache=True)
+def _fleet_forces_wilson(ints, floats, dofs2, shapes, profile, speeds, k, x, u0, v0, a0, T,
+                         rates, F):  # pragma: no cover - compiled
+    """:func:`_fleet_force_values` at a Wilson-θ step's collocation time τ = t + T, from slot k
+    of the fleet's kinematics (the rows k·nct … of ``dofs2``, ``shapes`` = N, N′, N″ and
+    ``profile`` = r, r′, r″; ``speeds`` = the vehicles' speed and acceleration per slot), the
+    step's solution x = u(τ) and its start state (u0, v0, a0). The whole state at τ is not
+    formed: its velocity and acceleration (the step's relations, contact.collocation_state) go
+    into rates[0], rates[1] only at the DOFs the forces read (the contacts' bridge DOFs and
+    the vehicles' own). The fleet's constant arrays come packed in ``ints`` and ``floats``
+    (Fleet._pack_forces): this runs every step, and each argument costs the call about 0.1 µs.
+    Returns min(F, 0)."""
+    coff, voff, nvs = ints[ints[0]:ints[1]], ints[ints[1]:ints[2]], ints[ints[2]:ints[3]]
+    kvoff, kcoff = ints[ints[3]:ints[4]], ints[ints[4]:ints[5]]
+    Fst, Kvc, Cvc = floats[ints[6]:ints[7]], floats[ints[7]:ints[8]], floats[ints[8]:ints[9]]
+    Kcc, Ccc, Mc = floats[ints[9]:ints[10]], floats[ints[10]:ints[11]], floats[ints[11]:ints[12]]
+    nct = dofs2.shape[0] // 2
+    rows = slice(k * nct, (k + 1) * nct)
+    dofs = dofs2[rows]
+    vt = rates[0]
+    at = rates[1]
+    c1, c2, c3, c4 = 3.0 / T, 0.5 * T, 6.0 / (T * T), 6.0 / T
+    for c in range(dofs.shape[0]):
+        for m in range(dofs.shape[1]):
+            i = dofs[c, m]
+            if i >= 0:
+                du = x[i] - u0[i]
+                vt[i] = c1 * du - 2.0 * v0[i] - c2 * a0[i]
+                at[i] = c3 * du - c4 * v0[i] - 2.0 * a0[i]
+    for m in range(voff.shape[0]):
+        for kk in range(nvs[m]):
+            i = voff[m] + kk
+            du = x[i] - u0[i]
+            vt[i] = c1 * du - 2.0 * v0[i] - c2 * a0[i]
+            at[i] = c3 * du - c4 * v0[i] - 2.0 * a0[i]
+    _fleet_force_values(coff, dofs, shapes[0, rows], shapes[1, rows], shapes[2, rows],
+                        profile[0, rows], profile[1, rows], profile[2, rows], speeds[0, k],
+                        speeds[1, k], x, vt, at, voff, nvs, Fst, Kvc, Cvc, kvoff, Kcc, Ccc,
+                        kcoff, Mc, F)
+    low = 0.0
     for c in range(F.shape[0]):
-        neg = F[c] < 0.0
-        if neg and not lifted[c]:
-            new[n_new] = c
-            n_new += 1
-        lifted[c] = neg
-    return n_new
+        if F[c] < low:
+            low = F[c]
+    return low
 
 
 @njit(cache=True)
@@ -480,11 +534,15 @@ class Fleet:
         self.ones = [np.ones(v.nc) for v in vs]
         self.dofs = np.full((2 * nct, w), -1, np.int64)
         self.dofs_e = np.full((2 * nct, w), -1, np.int64)
-        self.N, self.dN, self.d2N = (np.zeros((2 * nct, w)) for _ in range(3))
-        self.r, self.dr, self.d2r = (np.zeros(2 * nct) for _ in range(3))
+        # N, N′, N″ (and r, r′, r″) as the rows of one array each, so that a compiled call
+        # can take them as one argument (forces_at_collocation); every user sees the views
+        self.shapes = np.zeros((3, 2 * nct, w))
+        self.N, self.dN, self.d2N = self.shapes
+        self.profile = np.zeros((3, 2 * nct))
+        self.r, self.dr, self.d2r = self.profile
         self.s = np.zeros(2 * nct)
-        self.uv = np.zeros((2, len(vs)))
-        self.av = np.zeros((2, len(vs)))
+        self.speeds = np.zeros((2, 2, len(vs)))     # [0]: speed, [1]: acceleration, per slot
+        self.uv, self.av = self.speeds
         self.tag = [None, None]
         arrays = (self.dofs, self.dofs_e, self.N, self.dN, self.d2N, self.r, self.dr, self.d2r)
         self.slot = [tuple(x[k * nct: (k + 1) * nct] for x in arrays) for k in range(2)]
@@ -568,6 +626,7 @@ class Fleet:
             self.kcoff = _offsets([v.nc * v.nc for v in vs])
         self.lifted = np.zeros(self.nct, bool)
         self.new_lift = np.zeros(self.nct, np.int64)
+        self._packed_forces = None       # forces_at_collocation's constants, packed once
 
     # -- contact kinematics -----------------------------------------------------------------
     def evaluate(self, t: float, slot: int, t_other: float | None = None) -> None:
@@ -752,6 +811,34 @@ class Fleet:
                for c in np.flatnonzero(neg & ~self.lifted).tolist()]
         self.lifted[:] = neg
         return F, new
+
+    def forces_at_collocation(self, tau: float, x, start, T: float, out, rates):
+        """The contact forces at a Wilson-θ step's τ = start.t + T into ``out`` from the step's
+        solution x = u(τ), in one compiled call (the unilateral check of every step: forming
+        the state at τ and the general :meth:`forces` cost more than the forces). ``rates``:
+        a (2, state size) scratch array. Returns the smallest force, or None when this cannot
+        be done here (no slot holds τ's kinematics, or a contact mass matrix) and
+        :meth:`forces` must be used. The slot is the one :meth:`forces` would read."""
+        k = 1 if self.tag[1] == tau else 0 if self.tag[0] == tau else None
+        if not self.fast_forces or k is None:
+            return None
+        if self._packed_forces is None:
+            self._packed_forces = self._pack_forces()
+        ints, floats = self._packed_forces
+        return _fleet_forces_wilson(ints, floats, self.dofs, self.shapes, self.profile,
+                                    self.speeds, k, x, start.u, start.v, start.a, T, rates, out)
+
+    def _pack_forces(self) -> tuple[np.ndarray, np.ndarray]:
+        """The constant force data in two arrays, as :func:`_fleet_forces_wilson` reads them:
+        ints = [13 offsets, coff, voff, nvs, kvoff, kcoff] (the 6 offsets of the five int
+        parts, then the 7 of the six float parts), floats = [Fst, Kvc, Cvc, Kcc, Ccc, Mc]."""
+        iparts = [self.coff, self.voff, self.nvs, self.kvoff, self.kcoff]
+        fparts = [self.Fst, self.Kvc, self.Cvc, self.Kcc, self.Ccc, self.Mc]
+        head = 13
+        ioffs = head + np.concatenate([[0], np.cumsum([len(a) for a in iparts])])
+        foffs = np.concatenate([[0], np.cumsum([len(a) for a in fparts])])
+        ints = np.concatenate([ioffs, foffs] + iparts).astype(np.int64)
+        return ints, np.concatenate(fparts).astype(np.float64)
 
     def _forces_per_vehicle(self, state) -> np.ndarray:
         out = []

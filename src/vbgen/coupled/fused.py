@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "35f8873928a445e16365556e4e66ca7f274aa98ef0f9b822de79dcd458accf16"
+DEPENDENCIES_SHA256 = "28e589d961469f2d827b8abe7ad00cc9b67aac8e31cea4810420addaf2a78f93"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
