@@ -216,3 +216,22 @@ def test_largest_step_lifts_tyres_off(runs):
     # the static tyre forces hold the truck (Table 1's 682.53 kN; g = 9.80 m/s²)
     assert float(ds["contact_static_force"].sum()) == pytest.approx(682.53e3, rel=1e-4)
     assert math.isfinite(summ["outputs"]["truck1/tractor.z.acceleration"]["max_abs"])
+
+
+def test_sweep_counts_unilateral_lift_offs_as_separations(runs):
+    """The sweep's contact statistics (runs.csv's ``contact_liftoff_events.*``) count a
+    unilateral tyre's separations; read as tensile samples they would all be 0 (a tyre in the
+    air carries no force, never a tensile one)."""
+    from vbgen.study.sweep import contact_statistics
+    res = runs[max(runs)][1]
+    c = res.summary["contact"]
+    per_tyre: dict[str, int] = {}
+    for ev in c["events"]:
+        if ev["kind"] == "separation":
+            key = f"{ev['vehicle']}/{ev['tyre']}"
+            per_tyre[key] = per_tyre.get(key, 0) + 1
+    stats = contact_statistics(res.dataset, c)
+    assert {k: v["liftoff_events"] for k, v in stats.items() if v["liftoff_events"]} == per_tyre
+    assert sum(v["liftoff_events"] for v in stats.values()) == c["separations"] >= 2
+    as_tensile = contact_statistics(res.dataset)
+    assert all(v["liftoff_events"] == 0 for v in as_tensile.values())

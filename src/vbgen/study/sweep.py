@@ -780,12 +780,16 @@ def _check_default_run_fn() -> None:
             from None
 
 
-def contact_statistics(dataset: Any) -> dict[str, dict[str, float | int]]:
+def contact_statistics(dataset: Any,
+                       contact: dict | None = None) -> dict[str, dict[str, float | int]]:
     """Per contact: min and max total contact force (N) and the number of lift-off events.
 
-    A lift-off event is a sample where the force (positive pressing on the road,
-    docs/conventions.md) turns negative, i.e. is < 0 while the previous sample was ≥ 0 (or it
-    is negative at the first sample).
+    With the linear contact model (the paper's) a lift-off event is a sample where the force
+    (positive pressing on the road, docs/conventions.md) turns negative, i.e. is < 0 while the
+    previous sample was ≥ 0 (or it is negative at the first sample). With unilateral contact
+    (``contact``: the run summary's ``contact`` block, model "unilateral") a tyre that lifts
+    off leaves the road and carries no force, so its lift-off events are its separations, as
+    the run logged them (docs/contact.md).
     """
     import numpy as np
 
@@ -793,11 +797,21 @@ def contact_statistics(dataset: Any) -> dict[str, dict[str, float | int]]:
         return {}
     cf = dataset["contact_force"].transpose("time", "contact")
     values = np.asarray(cf.values, dtype=float)
+    separations = None
+    if isinstance(contact, dict) and contact.get("model") == "unilateral":
+        separations = {}
+        for e in contact.get("events") or ():
+            if e.get("kind") == "separation":
+                key = f"{e.get('vehicle')}/{e.get('tyre')}"
+                separations[key] = separations.get(key, 0) + 1
     out = {}
     for j, name in enumerate(str(c) for c in cf["contact"].values):
         f = values[:, j]
-        tensile = f < 0
-        events = int(tensile[0]) + int(np.count_nonzero(tensile[1:] & ~tensile[:-1]))
+        if separations is None:
+            tensile = f < 0
+            events = int(tensile[0]) + int(np.count_nonzero(tensile[1:] & ~tensile[:-1]))
+        else:
+            events = separations.get(name, 0)
         out[name] = {"min": float(np.nanmin(f)), "max": float(np.nanmax(f)),
                      "liftoff_events": events}
     return out
@@ -854,7 +868,7 @@ def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
     messages = list(dict.fromkeys(f"{w.category.__name__}: {w.message}" for w in caught))
     summary = _plain(getattr(results, "summary", None) or {})
     dataset = getattr(results, "dataset", None)
-    contacts = contact_statistics(dataset)
+    contacts = contact_statistics(dataset, summary.get("contact"))
     comfort = (_comfort_of(dataset, comfort_points) if dataset is not None and comfort_points
                else {})
     if run_info is not None:
