@@ -195,11 +195,16 @@ def test_a_single_vehicle_takes_the_compiled_step():
 
 
 def test_the_recorded_kernel_digest_is_current():
-    """If this fails, a file whose kernels vbgen.coupled.fused calls has changed: run
-    ``python -m vbgen.solve.jitdeps --write`` (until then fused compiles uncached)."""
-    deps = jitdeps.CALLERS["vbgen.coupled.fused"]
-    assert fused.DEPENDENCIES_SHA256 == jitdeps.sources_digest(deps)
-    assert jitdeps.cache_allowed("vbgen.coupled.fused", fused.DEPENDENCIES_SHA256)
+    """If this fails, a file whose kernels vbgen.coupled.fused (or another module of
+    jitdeps.CALLERS) calls has changed: run ``python -m vbgen.solve.jitdeps --write`` (until
+    then that module compiles uncached)."""
+    import importlib
+    assert {"vbgen.coupled.fused", "vbgen.coupled.contact"} <= set(jitdeps.CALLERS)
+    for caller, deps in jitdeps.CALLERS.items():
+        recorded = importlib.import_module(caller).DEPENDENCIES_SHA256
+        assert recorded == jitdeps.sources_digest(deps), caller
+        assert jitdeps.cache_allowed(caller, recorded), caller
+    assert fused._CACHE
     out = subprocess.run([sys.executable, "-m", "vbgen.solve.jitdeps"], capture_output=True,
                          text=True)
     assert out.returncode == 0, out.stdout + out.stderr

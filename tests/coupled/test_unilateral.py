@@ -192,7 +192,7 @@ def test_fast_and_reference_solvers_agree_through_a_hop():
 @pytest.mark.parametrize("method", ["wilson", "newmark"])
 def test_quiet_steps_equal_the_general_loop(monkeypatch, method):
     """A step with every tyre on the road takes a short path (UnilateralContact._quiet_step;
-    Wilson-θ's check at t + θΔt in one compiled call, Fleet.forces_at_collocation). With it
+    Wilson-θ's check at t + θΔt and the update in one compiled call). With it
     switched off every step goes through the general loop. Both give the same hop (events,
     recorded forces), and the short path took every step it could."""
     from vbgen.coupled.contact import UnilateralContact

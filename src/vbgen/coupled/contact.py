@@ -30,10 +30,18 @@ import time
 import numpy as np
 from numba import njit
 
-from ..solve.integrators import State, WilsonTheta
+from ..solve import jitdeps
+from ..solve.integrators import State, WilsonTheta, _wilson_update
+from .fleet import _fleet_forces_wilson
 
 __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
            "tyre_problems"]
+
+#: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
+#: refresh with ``python -m vbgen.solve.jitdeps --write``.
+DEPENDENCIES_SHA256 = "66727c4f57ab5548fdeff72efa9fd6ed79e2a38b129993bce48caf30b3a139b7"
+
+_CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
 #: The contact models of a scenario's ``contact:`` key (docs/scenario-format.md).
 MODELS = ("linear", "unilateral")
@@ -103,6 +111,20 @@ def _smallest(F: np.ndarray) -> float:
     if F.shape[0] <= 64:
         return min(0.0, *F.tolist())
     return float(F.min(initial=0.0))
+
+
+@njit(cache=_CACHE)
+def _wilson_quiet_step(ints, floats, dofs2, shapes, profile, speeds, k, x, u0, v0, a0, T, rates,
+                       F, c0, c1, th, hdt, dt, k6, u1, v1, a1):  # pragma: no cover - compiled
+    """A Wilson-θ step's check and update in one call: the contact forces at τ = t + T into F
+    (fleet._fleet_forces_wilson) and, when none is tensile, the state at t_{n+1} into u1, v1,
+    a1 (integrators._wilson_update, the integrator's own update: the same numbers). Returns
+    min(F, 0); below zero the update is not made."""
+    low = _fleet_forces_wilson(ints, floats, dofs2, shapes, profile, speeds, k, x, u0, v0, a0,
+                               T, rates, F)
+    if low >= 0.0:
+        _wilson_update(x, u0, v0, a0, c0, c1, th, hdt, dt, k6, u1, v1, a1)
+    return low
 
 
 class _Tyres:
@@ -268,10 +290,8 @@ class UnilateralContact:
             # checked where the step's equations hold (Wilson-θ: t_n + θΔt, not the
             # extrapolated t_{n+1}, where a grazing tyre had no self-consistent set)
             if isinstance(integ, WilsonTheta):
-                changed = (not self._quiet_at_collocation(plan.t_eval, x, state,
-                                                          integ.theta * integ.dt)
-                           and self._check(collocation_state(integ, plan, state, x,
-                                                             self._rates), None))
+                changed = self._check(collocation_state(integ, plan, state, x, self._rates),
+                                      None)
                 if not changed:
                     self._record(new, t_next)
             else:
@@ -291,34 +311,46 @@ class UnilateralContact:
 
     def _quiet_step(self, integ, plan, state, x, t1: float, t_next) -> State | None:
         """The state at t_{n+1} of a step whose set stays as it is, with no more bookkeeping
-        than it needs (this runs every step: the general loop's cost a fifth of a step on a
+        than it needs (this runs every step: the general loop cost a fifth of a step on a
         small bridge); None when some tyre would leave the road, which :meth:`step` then
-        decides the general way. Wilson-θ is checked at t + θΔt in one compiled call per fleet
+        decides the general way. The compiled step it follows has one fleet. Wilson-θ: the
+        check at t + θΔt and the update are one compiled call (:func:`_wilson_quiet_step`),
         and the record computes its forces as in a linear run (:meth:`recorded` follows their
-        smallest); Newmark is checked at t_{n+1} with the forces the record then reuses."""
+        smallest). Newmark: the check at t_{n+1}, with the forces the record then reuses."""
         c = time.perf_counter()
-        wilson = type(integ) is WilsonTheta or isinstance(integ, WilsonTheta)
-        if wilson and not self._quiet_at_collocation(plan.t_eval, x, state,
-                                                     integ.theta * integ.dt):
-            self.t_check += time.perf_counter() - c
-            return None
-        new = integ.update(state, x)
-        new = State(t1, new.u, new.v, new.a)
-        if not wilson:
+        f = self.fleets[0]
+        if isinstance(integ, WilsonTheta):
+            args = f.collocation_args(plan.t_eval)
+            if args is None:
+                self.t_check += time.perf_counter() - c
+                return None
+            pair = self._buffers[0]
+            buf = pair[1] if self._prev[0] is pair[0] else pair[0]    # _prev is still read
+            n = state.u.shape[0]
+            u1, v1, a1 = np.empty(n), np.empty(n), np.empty(n)
+            low = _wilson_quiet_step(*args, x, state.u, state.v, state.a,
+                                     integ.theta * integ.dt, self._rates, buf,
+                                     *integ.update_constants, u1, v1, a1)
+            if low < 0.0:
+                self.t_check += time.perf_counter() - c
+                return None
+            new = State(t1, u1, v1, a1)
+            self._val[0] = buf
+            self._t_val = plan.t_eval
+        else:
+            new = integ.update(state, x)
+            new = State(t1, new.u, new.v, new.a)
+            F, _ = f.forces(new, t_next)
+            if _smallest(F) < 0.0:
+                self.t_check += time.perf_counter() - c
+                return None
             out = [None] * len(self.system.vehicles)
-            vals = []
-            for f in self.fleets:
-                F, _ = f.forces(new, t_next)
-                if _smallest(F) < 0.0:
-                    self.t_check += time.perf_counter() - c
-                    return None
-                vals.append(F)
-                for vi, sl in f.cslices:
-                    out[vi] = F[sl]
-            self._val[:] = vals
-            self._last_change = []
+            for vi, sl in f.cslices:
+                out[vi] = F[sl]
+            self._val[0] = F
             self._t_val = t1
             self._cached = (new, t_next, out)
+        self._last_change = []
         self._n_quiet += 1
         self._prev, self._t_prev = list(self._val), self._t_val      # _commit of a quiet step
         self.t_check += time.perf_counter() - c
@@ -337,26 +369,6 @@ class UnilateralContact:
         self._search_records = low < 0.0
         if low < self.min_recorded:
             self.min_recorded = low
-
-    def _quiet_at_collocation(self, tau: float, x, start, T: float) -> bool:
-        """The usual Wilson-θ step in one compiled call per fleet: every tyre on the road and
-        every force at τ = start.t + T ≥ 0, so the set stays. False when some tyre is in the
-        air, some force is tensile or a fleet cannot take the compiled path: then
-        :meth:`_check` decides, from the state at τ (it gives the same forces)."""
-        if self.n_air:
-            return False
-        vals = []
-        for k, f in enumerate(self.fleets):
-            pair = self._buffers[k]
-            buf = pair[1] if self._prev[k] is pair[0] else pair[0]   # _prev is still read
-            low = f.forces_at_collocation(tau, x, start, T, buf, self._rates)
-            if low is None or low < 0.0:
-                return False
-            vals.append(buf)
-        self._val[:] = vals
-        self._last_change = []
-        self._t_val = tau
-        return True
 
     def _check(self, state, t_next) -> bool:
         """Every tyre at the trial state: in contact it stays while its total force is ≥ 0;

@@ -535,7 +535,7 @@ class Fleet:
         self.dofs = np.full((2 * nct, w), -1, np.int64)
         self.dofs_e = np.full((2 * nct, w), -1, np.int64)
         # N, N′, N″ (and r, r′, r″) as the rows of one array each, so that a compiled call
-        # can take them as one argument (forces_at_collocation); every user sees the views
+        # can take them as one argument (collocation_args); every user sees the views
         self.shapes = np.zeros((3, 2 * nct, w))
         self.N, self.dN, self.d2N = self.shapes
         self.profile = np.zeros((3, 2 * nct))
@@ -626,7 +626,7 @@ class Fleet:
             self.kcoff = _offsets([v.nc * v.nc for v in vs])
         self.lifted = np.zeros(self.nct, bool)
         self.new_lift = np.zeros(self.nct, np.int64)
-        self._packed_forces = None       # forces_at_collocation's constants, packed once
+        self._packed_forces = None       # collocation_args, per slot, built once
 
     # -- contact kinematics -----------------------------------------------------------------
     def evaluate(self, t: float, slot: int, t_other: float | None = None) -> None:
@@ -812,21 +812,20 @@ class Fleet:
         self.lifted[:] = neg
         return F, new
 
-    def forces_at_collocation(self, tau: float, x, start, T: float, out, rates):
-        """The contact forces at a Wilson-θ step's τ = start.t + T into ``out`` from the step's
-        solution x = u(τ), in one compiled call (the unilateral check of every step: forming
-        the state at τ and the general :meth:`forces` cost more than the forces). ``rates``:
-        a (2, state size) scratch array. Returns the smallest force, or None when this cannot
-        be done here (no slot holds τ's kinematics, or a contact mass matrix) and
-        :meth:`forces` must be used. The slot is the one :meth:`forces` would read."""
+    def collocation_args(self, tau: float):
+        """The first arguments of :func:`_fleet_forces_wilson` for the contact forces at a
+        Wilson-θ step's τ (the fleet's packed constants and kinematics, and the slot that
+        holds τ: the one :meth:`forces` would read), or None when no slot holds τ or a
+        vehicle has a contact mass matrix (then :meth:`forces` must be used). The unilateral
+        check of every step (contact.py); the tuples are built once."""
         k = 1 if self.tag[1] == tau else 0 if self.tag[0] == tau else None
         if not self.fast_forces or k is None:
             return None
         if self._packed_forces is None:
-            self._packed_forces = self._pack_forces()
-        ints, floats = self._packed_forces
-        return _fleet_forces_wilson(ints, floats, self.dofs, self.shapes, self.profile,
-                                    self.speeds, k, x, start.u, start.v, start.a, T, rates, out)
+            ints, floats = self._pack_forces()
+            self._packed_forces = tuple((ints, floats, self.dofs, self.shapes, self.profile,
+                                         self.speeds, slot) for slot in (0, 1))
+        return self._packed_forces[k]
 
     def _pack_forces(self) -> tuple[np.ndarray, np.ndarray]:
         """The constant force data in two arrays, as :func:`_fleet_forces_wilson` reads them:

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "28e589d961469f2d827b8abe7ad00cc9b67aac8e31cea4810420addaf2a78f93"
+DEPENDENCIES_SHA256 = "fd1eb1d0a0becac21787ce0ec847a720ddf504bf7abce9bc11feef37e0913586"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -145,6 +145,10 @@ class WilsonTheta(_Integrator):
         T = theta * self.dt
         self._T = T
         self._coef = (6.0 / T**2, 3.0 / T, 1.0)
+        dt = self.dt
+        #: the constants of :func:`_wilson_update` after its arrays x, u, v, a (also read by
+        #: the unilateral contact's compiled step, coupled/contact.py)
+        self.update_constants = (6.0 / T**2, 6.0 / T, theta, 0.5 * dt, dt, dt * dt / 6.0)
 
     def plan(self, t_n: float) -> StepPlan:
         """Matrices and load both at τ = t_n + θΔt."""
@@ -168,8 +172,7 @@ class WilsonTheta(_Integrator):
         if _flat(s.u, s.v, s.a, x):
             n = s.u.shape[0]
             u1, v1, a1 = np.empty(n), np.empty(n), np.empty(n)
-            _wilson_update(x, s.u, s.v, s.a, 6.0 / T**2, 6.0 / T, th, 0.5 * dt, dt,
-                           dt * dt / 6.0, u1, v1, a1)
+            _wilson_update(x, s.u, s.v, s.a, *self.update_constants, u1, v1, a1)
             return State(s.t + dt, u1, v1, a1)
         a_tau = (6.0 / T**2) * (x - s.u) - (6.0 / T) * s.v - 2.0 * s.a
         a1 = s.a + (a_tau - s.a) / th
