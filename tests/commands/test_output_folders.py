@@ -253,8 +253,14 @@ def test_an_interrupt_during_the_swap_waits_until_the_new_run_is_in(tmp_path, mo
         real_rename(src, dst)
 
     monkeypatch.setattr(outdir.os, "rename", rename)
-    with pytest.raises(KeyboardInterrupt):
-        fake_results("b").write(out, overwrite=True)
+    # Ctrl-C as a terminal delivers it: a process started in the background (as CI may start
+    # pytest) inherits SIGINT ignored, and vbgen rightly leaves an ignored signal ignored
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            fake_results("b").write(out, overwrite=True)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert len(calls) == 2                       # both renames done before the interrupt
     assert json.loads((out / "summary.json").read_text())["tag"] == "b"
     assert not (out / "point_acceleration.png").exists() and stray(tmp_path) == []
