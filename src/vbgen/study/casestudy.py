@@ -1068,7 +1068,7 @@ def write_outputs(outdir: Path, spec, all_runs, all_records, datasets, base: Stu
                    for inp, n in lifts) + "\n")
     forces, forces_md = write_force_tables(outdir, records)
     md += forces_md
-    contact, contact_md = write_contact_tables(outdir, all_runs, all_records, datasets, base)
+    contact, contact_md = write_contact_tables(outdir, all_runs, all_records, base)
     md += contact_md
     write_atomic(outdir / "table2.md", "# Table 2: maximum responses (vbgen vs Guo & Xu 2001)\n\n" + md)
     figs, profile_stats = write_figures(outdir, runs, records, datasets, base)
@@ -1124,15 +1124,13 @@ def _contact_quantities(base: StudyBase) -> list[tuple[str, str, str]]:
         ("largest_landing_force_N", "largest landing force, first peak (unilateral)", "N")]
 
 
-def _contact_values(summary: dict, ds) -> dict:
-    """One run's values of :func:`_contact_quantities` (None where the run has none: the
-    unilateral events of a linear run)."""
+def _contact_values(summary: dict) -> dict:
+    """One run's values of :func:`_contact_quantities`, from its summary (None where the run
+    has none: the unilateral events of a linear run)."""
     out = {k: v.get("max_abs") for k, v in summary.get("outputs", {}).items()}
     out.update({f"I_{p}": v for p, v in summary.get("impact_factors", {}).items()})
-    if ds is not None and "contact_force" in ds:
-        cf = np.asarray(ds["contact_force"].values, float)
-        if np.isfinite(cf).any():
-            out["contact_force_max"], out["contact_force_min"] = float(np.nanmax(cf)), float(np.nanmin(cf))
+    out["contact_force_max"] = summary.get("max_contact_force_N")
+    out["contact_force_min"] = summary.get("min_contact_force_N")
     out["lift_off_events"] = summary.get("lift_off_events")
     c = summary.get("contact") or {}
     if c.get("model") == "unilateral":
@@ -1141,7 +1139,7 @@ def _contact_values(summary: dict, ds) -> dict:
     return out
 
 
-def contact_table(runs, records, datasets, base: StudyBase) -> list[dict]:
+def contact_table(runs, records, base: StudyBase) -> list[dict]:
     """Per quantity (:func:`_contact_quantities`), speed of the ``also:`` runs and variant
     (tyre contact model and integrator, :func:`_variant`): mean / std / min / max over the
     complete runs, the study's own runs at that speed included. [] without ``also:`` runs."""
@@ -1150,7 +1148,7 @@ def contact_table(runs, records, datasets, base: StudyBase) -> list[dict]:
     groups: dict[tuple, list[dict]] = {}
     for r, rec in zip(runs, records):
         if rec["status"] == "complete" and _speed_kmh(rec) in speeds:
-            vals = _contact_values(rec["summary"], datasets.get(r.run_id))
+            vals = _contact_values(rec["summary"])
             groups.setdefault((_speed_kmh(rec), *_variant(r.scenario)), []).append(vals)
     variants = list(dict.fromkeys(_variant(r.scenario) for r in runs))
     rows = []
@@ -1191,10 +1189,10 @@ def contact_markdown(rows: list[dict]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_contact_tables(outdir: Path, runs, records, datasets, base: StudyBase) -> tuple[dict, str]:
+def write_contact_tables(outdir: Path, runs, records, base: StudyBase) -> tuple[dict, str]:
     """contact_models.csv (:func:`contact_table`); the study report's ``contact_models`` entry
     and the Markdown table2.md appends ({} and '' without ``also:`` runs: nothing written)."""
-    rows = contact_table(runs, records, datasets, base)
+    rows = contact_table(runs, records, base)
     if not rows:
         return {}, ""
     _write_csv(outdir / "contact_models.csv", rows)
