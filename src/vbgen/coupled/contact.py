@@ -32,14 +32,14 @@ from numba import njit
 
 from ..solve import jitdeps
 from ..solve.integrators import State, WilsonTheta, _wilson_update
-from .fleet import _fleet_forces_wilson
+from .fleet import _fleet_forces_wilson, _wilson_rate
 
 __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
            "tyre_problems"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "66727c4f57ab5548fdeff72efa9fd6ed79e2a38b129993bce48caf30b3a139b7"
+DEPENDENCIES_SHA256 = "deed7e546679461c8b0d3de24d0bb7dd5f79583de68d642c5efda4d3d7160349"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -92,17 +92,13 @@ def collocation_state(integ, plan, state: State, x, out=None) -> State | None:
     return State(plan.t_eval, x, v, a)
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _wilson_rates(x, u, v, a, T, v_out, a_out):  # pragma: no cover - compiled
-    """Wilson-θ's velocity and acceleration at τ = t + T from u(τ) = x, in one pass without
-    temporaries (a step's check runs every step: numpy's five temporaries of the full state
-    were a fifth of the check's time)."""
-    c1, c2, c3 = 3.0 / T, 0.5 * T, 6.0 / (T * T)
-    c4 = 6.0 / T
+    """Wilson-θ's velocity and acceleration at τ = t + T from u(τ) = x, every DOF
+    (fleet._wilson_rate), in one pass without temporaries (numpy's five temporaries of the
+    full state were a fifth of the check's time)."""
     for i in range(x.shape[0]):
-        du = x[i] - u[i]
-        v_out[i] = c1 * du - 2.0 * v[i] - c2 * a[i]
-        a_out[i] = c3 * du - c4 * v[i] - 2.0 * a[i]
+        _wilson_rate(i, x, u, v, a, T, v_out, a_out)
 
 
 def _smallest(F: np.ndarray) -> float:
@@ -186,9 +182,10 @@ class UnilateralContact:
         self._rates = np.empty((2, system.size))
         self._n_quiet = 0       # steps that took _quiet_step (one solve each; not in _its)
         self._search_records = True     # see recorded()
-        # per fleet: two force arrays that the quiet Wilson-θ check writes in turn (its values
-        # become _prev at the commit, read by the next step's event times)
-        self._buffers = [(np.empty(f.nct), np.empty(f.nct)) for f in fleets]
+        # two force arrays that the quiet Wilson-θ check writes in turn (its values become
+        # _prev at the commit, read by the next step's event times); the compiled step that
+        # takes quiet steps has one fleet
+        self._buffers = (np.empty(fleets[0].nct), np.empty(fleets[0].nct)) if fleets else ()
 
     # -- the set ----------------------------------------------------------------------------
     def any_air(self) -> bool:
@@ -324,7 +321,7 @@ class UnilateralContact:
             if args is None:
                 self.t_check += time.perf_counter() - c
                 return None
-            pair = self._buffers[0]
+            pair = self._buffers
             buf = pair[1] if self._prev[0] is pair[0] else pair[0]    # _prev is still read
             n = state.u.shape[0]
             u1, v1, a1 = np.empty(n), np.empty(n), np.empty(n)

@@ -402,6 +402,15 @@ def _fleet_force_values(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, 
 
 
 @njit(cache=True)
+def _wilson_rate(i, x, u0, v0, a0, T, vt, at):  # pragma: no cover - compiled
+    """Wilson-θ's velocity and acceleration at τ = t + T of DOF i, from u(τ) = x[i]:
+    u̇(τ) = 3/T·(x − u) − 2v − T/2·a, ü(τ) = 6/T²·(x − u) − 6/T·v − 2a."""
+    du = x[i] - u0[i]
+    vt[i] = 3.0 / T * du - 2.0 * v0[i] - 0.5 * T * a0[i]
+    at[i] = 6.0 / (T * T) * du - 6.0 / T * v0[i] - 2.0 * a0[i]
+
+
+@njit(cache=True)
 def _fleet_forces_wilson(ints, floats, dofs2, shapes, profile, speeds, k, x, u0, v0, a0, T,
                          rates, F):  # pragma: no cover - compiled
     """:func:`_fleet_force_values` at a Wilson-θ step's collocation time τ = t + T, from slot k
@@ -422,20 +431,13 @@ def _fleet_forces_wilson(ints, floats, dofs2, shapes, profile, speeds, k, x, u0,
     dofs = dofs2[rows]
     vt = rates[0]
     at = rates[1]
-    c1, c2, c3, c4 = 3.0 / T, 0.5 * T, 6.0 / (T * T), 6.0 / T
     for c in range(dofs.shape[0]):
         for m in range(dofs.shape[1]):
-            i = dofs[c, m]
-            if i >= 0:
-                du = x[i] - u0[i]
-                vt[i] = c1 * du - 2.0 * v0[i] - c2 * a0[i]
-                at[i] = c3 * du - c4 * v0[i] - 2.0 * a0[i]
+            if dofs[c, m] >= 0:
+                _wilson_rate(dofs[c, m], x, u0, v0, a0, T, vt, at)
     for m in range(voff.shape[0]):
         for kk in range(nvs[m]):
-            i = voff[m] + kk
-            du = x[i] - u0[i]
-            vt[i] = c1 * du - 2.0 * v0[i] - c2 * a0[i]
-            at[i] = c3 * du - c4 * v0[i] - 2.0 * a0[i]
+            _wilson_rate(voff[m] + kk, x, u0, v0, a0, T, vt, at)
     _fleet_force_values(coff, dofs, shapes[0, rows], shapes[1, rows], shapes[2, rows],
                         profile[0, rows], profile[1, rows], profile[2, rows], speeds[0, k],
                         speeds[1, k], x, vt, at, voff, nvs, Fst, Kvc, Cvc, kvoff, Kcc, Ccc,

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "fd1eb1d0a0becac21787ce0ec847a720ddf504bf7abce9bc11feef37e0913586"
+DEPENDENCIES_SHA256 = "cfa49c461a6403a188f778024266d0af89ed952846bbc5ccebba960cd6d34b8f"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
