@@ -30,7 +30,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import scipy.sparse as sp
@@ -667,13 +667,17 @@ class RunLog:
     timers: dict = field(default_factory=dict)
     #: The unilateral contact's summary (docs/contact.md; empty for the linear model)
     contact: dict = field(default_factory=dict)
+    #: The last state reached (at the last step done): a traffic stream goes on from it with
+    #: another set of vehicles (vbgen.coupled.stream)
+    state: Any = None
 
 
 def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         record: Callable | None = None, progress: Callable | None = None,
         warn: Callable | None = None, compiled_step: bool = True,
         size_limit: float | None = None, contact: str = "linear",
-        max_iterations: int = MAX_ITERATIONS) -> RunLog:
+        max_iterations: int = MAX_ITERATIONS, initial: State | None = None,
+        solver_ready: bool = False) -> RunLog:
     """Integrate the coupled system ``n_steps`` steps of ``integ.dt`` from t0.
 
     ``solver`` is set up here with the integrator's coefficients (and told the lane DOFs).
@@ -715,10 +719,10 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     would turn tensile leaves the road and lands again when it penetrates, each step solved
     again until its set of tyres in contact settles (at most ``max_iterations`` solves, else
     the run stops incomplete); ``RunLog.contact`` then holds the events and iteration counts
-    (vbgen.coupled.contact, docs/contact.md).
+    (vbgen.coupled.contact, docs/contact.md). ``initial``, ``solver_ready``: see _set_up.
     """
     log = RunLog()
-    state, products, fleets = _set_up(system, integ, solver, t0)
+    state, products, fleets = _set_up(system, integ, solver, t0, initial, solver_ready)
     plan = integ.plan(t0)
     uni = _unilateral(contact, system, solver, fleets, integ, plan, max_iterations)
     forces_at = _forces_recorder(system, fleets, log, None if uni else warn, uni)
@@ -742,7 +746,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         if not _caused_by_interrupt(exc):
             raise
         _stop_interrupted(log, t0, integ.dt)
-    log.timers = loop.timers(time.perf_counter() - t_loop, *acc)
+    log.timers, log.state = loop.timers(time.perf_counter() - t_loop, *acc), loop.last_state
     if uni is not None:
         log.contact = uni.summary()
         log.timers["contact_check"] = uni.t_check
@@ -772,6 +776,7 @@ def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, force
     lu, lv, la = limits
     next_plan = plan
     uni = loop.contact
+    loop.last_state = state
     for step in range(n_steps):
         plan = next_plan
         c0 = time.perf_counter()
@@ -805,22 +810,35 @@ def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, force
                    forces_at(state, next_plan.t_eval if step + 1 < n_steps else None))
             acc[2] += time.perf_counter() - c5
         log.steps_done = step + 1      # after the record: an interrupt inside it drops the row
+        loop.last_state = state
         if progress:
             progress(step + 1, n_steps)
 
 
-def _set_up(system: CoupledSystem, integ, solver, t0: float):
-    """The solver set up with the integrator's coefficients (and told the lane DOFs), the
-    initial state, the bridge's history products M·hM + C·hC (+ K·hK) as one compiled pass
-    (None when the solver uses a damping of its own, the modal solver's) and fresh fleets (no
-    kinematics or lift-off flags from an earlier run). Returns (state, products, fleets)."""
+def _set_up(system: CoupledSystem, integ, solver, t0: float, initial=None,
+            solver_ready: bool = False):
+    """The solver set up with the integrator's coefficients (and told the lane DOFs; only
+    given the vehicles (``set_vehicles``) when ``solver_ready``: it was set up by an earlier
+    run, as a traffic stream's stretches are, vbgen.coupled.stream), the initial state
+    (``initial``, a state at t0, else the static equilibrium on a bridge at rest), the bridge's history products M·hM + C·hC (+ K·hK) as one compiled
+    pass (None when the solver uses a damping of its own, the modal solver's) and fresh fleets
+    (no kinematics or lift-off flags from an earlier run). Returns (state, products, fleets)."""
     coeffs = integ.coefficients
-    solver.setup(system.Mb, system.Cb, system.Kb, coeffs,
-                 system.effective_vehicle_matrices(coeffs))
-    lane_dofs = _lane_dofs(system)
-    if lane_dofs is not None:
-        solver.prepare(lane_dofs)
-    state, _ = system.initial_state(t0, solver.bridge_damping)
+    if solver_ready:
+        solver.set_vehicles(system.effective_vehicle_matrices(coeffs))
+    else:
+        solver.setup(system.Mb, system.Cb, system.Kb, coeffs,
+                     system.effective_vehicle_matrices(coeffs))
+        lane_dofs = _lane_dofs(system)
+        if lane_dofs is not None:
+            solver.prepare(lane_dofs)
+    if initial is not None:
+        if len(initial.u) != system.size:
+            raise ValueError(f"initial state of {len(initial.u)} DOFs for a system of "
+                             f"{system.size}")
+        state = initial
+    else:
+        state, _ = system.initial_state(t0, solver.bridge_damping)
     products = None
     if (type(solver).bridge_damping is LinearSolver.bridge_damping
             and HistoryProducts.usable(system.Mb, solver._Cb_csr, system.Kb)):
@@ -877,7 +895,7 @@ class _Loop:
 
     __slots__ = ("system", "integ", "solver", "fleets", "products", "t0", "n_steps", "coeffs",
                  "damp", "nb", "size", "Mb", "Kb", "skip_k", "vsl", "loc", "nveh", "packed",
-                 "fused", "t_blocks", "t_solve", "n_compiled", "contact")
+                 "fused", "t_blocks", "t_solve", "n_compiled", "contact", "last_state")
 
     def __init__(self, system, integ, solver, fleets, products, t0, n_steps, compiled):
         self.system, self.integ, self.solver, self.fleets = system, integ, solver, fleets
@@ -904,6 +922,7 @@ class _Loop:
         self.t_blocks = self.t_solve = 0.0
         self.n_compiled = 0
         self.contact = None     # the run's UnilateralContact, if any (set by run)
+        self.last_state = None  # the state after the last step taken (set by _steps)
 
     def timers(self, t_loop, t_rhs, t_update, t_record) -> dict:
         """``RunLog.timers`` of the run (see :func:`run`)."""

@@ -199,6 +199,18 @@ class LinearSolver:
         """Update what the solver derived from A_vv[i] (its inverse, by default)."""
         self.Ainv[i] = np.linalg.inv(self.A_vv[i])
 
+    def set_vehicles(self, vehicle_matrices) -> None:
+        """Replace the whole set of vehicles (one effective A_vv each) after :meth:`setup`:
+        a vehicle of a traffic stream joins or leaves the run (vbgen.coupled.stream). What the
+        solver built from the bridge alone (its factorisation, the precomputed G, the modes) is
+        kept; only what it derived from the vehicles is formed again."""
+        self.A_vv = [np.array(a, dtype=float) for a in vehicle_matrices]
+        self._vehicles_set()
+
+    def _vehicles_set(self) -> None:
+        """Form again what the solver derived from A_vv (their inverses, by default)."""
+        self.Ainv = [np.linalg.inv(A) for A in self.A_vv]
+
     def prepare(self, dofs) -> None:
         """Announce the bridge DOFs that contacts may touch (lanes), for precomputation."""
 
@@ -237,6 +249,9 @@ class ReferenceSolver(LinearSolver):
     name = "reference"
 
     def _setup(self) -> None:
+        self._vehicles_set()
+
+    def _vehicles_set(self) -> None:
         coo = self.A_b.tocoo()
         rows, cols, vals = [coo.row], [coo.col], [coo.data]
         self.offsets = []
@@ -340,20 +355,23 @@ class FastSolver(LinearSolver):
         t0 = time.perf_counter()
         self.factor = SparseLU(self.A_b)
         self.timers.factor += time.perf_counter() - t0
-        self.Ainv = [np.linalg.inv(A) for A in self.A_vv]
         self.D = np.zeros(0, np.int64)           # DOFs with known columns of A_b⁻¹
         self.pos = np.full(self.n, -1, np.int64)  # global DOF → index in D
         self.G = np.zeros((0, 0))                 # (A_b⁻¹)[D, D]
         self._symmetric = is_symmetric(self.A_b)
         self._reach_key = None                    # U of the last step, with its reach sets
         self._rows = self._cols = None
+        self._scratch = np.full(self.n, -1, np.int64)   # DOF → index in U (reset after use)
+        self._vehicles_set()
+
+    def _vehicles_set(self) -> None:
+        self.Ainv = [np.linalg.inv(A) for A in self.A_vv]
         # the vehicles' constant A_vv⁻¹, packed for the compiled per-step kernels
         self._nv = np.array([a.shape[0] for a in self.Ainv], np.int64)
         self._rv_off = np.concatenate([[0], np.cumsum(self._nv)]).astype(np.int64)
         self._ainv_off = np.concatenate([[0], np.cumsum(self._nv ** 2)]).astype(np.int64)
         self._ainv_flat = (np.concatenate([np.ascontiguousarray(a).ravel() for a in self.Ainv])
                            if self.Ainv else np.zeros(0))
-        self._scratch = np.full(self.n, -1, np.int64)   # DOF → index in U (reset after use)
 
     def _vehicle_changed(self, i: int) -> None:
         # in place: the compiled step holds the packed inverses
@@ -989,7 +1007,7 @@ class ModalSolver(LinearSolver):
         Km = self.Phi.T @ np.asarray(self.Kb @ self.Phi)
         Mm = self.Phi.T @ self.MPhi
         self.A_m = cM * Mm + cC * Cm + cK * Km
-        self.Ainv = [np.linalg.inv(A) for A in self.A_vv]
+        self._vehicles_set()
         self.timers.factor += time.perf_counter() - t0
 
     def bridge_damping(self, v: np.ndarray) -> np.ndarray:

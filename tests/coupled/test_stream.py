@@ -1,0 +1,135 @@
+"""A stream of vehicles joining and leaving the run (vbgen.coupled.stream).
+
+References: the same vehicles in one ordinary run (vbgen.coupled.coupling.run) that keeps every
+vehicle from t = 0 to the end. Off the deck a vehicle and the bridge do not interact, so the
+bridge's response must be the same to round-off: for vehicles leaving, on a rough road; for
+vehicles joining, on a smooth road (where a vehicle waiting on the approach in static
+equilibrium stays there) with the ordinary run's lane given a longer approach so that the
+vehicle is on it from t = 0. And the reference solver, an independent path, on the stream.
+"""
+
+import numpy as np
+import pytest
+
+from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
+from vbgen.coupled.coupling import CoupledSystem, SinusoidalRoad, SpeedLaw, Vehicle, run
+from vbgen.coupled.stream import plan_stream, run_stream
+from vbgen.solve.integrators import make_integrator
+from vbgen.solve.solvers import make_solver
+
+DT = 5e-3
+SPAN, EXIT = 30.0, 25.0
+
+
+class _Flat:
+    """A smooth road with the RoughnessProfile ``evaluate`` interface."""
+
+    smooth = True
+
+    def evaluate(self, s, track):
+        z = np.zeros(np.shape(s))
+        return z, z.copy(), z.copy()
+
+
+def _vehicles(lane, road, starts, speeds):
+    kinds = [lambda: two_axle(6000.0, 9000.0, 4e5, 5e5, 8e3, 9e3, 1.6, 2.4, mc=40.0),
+             lambda: quarter_car(900.0, 80.0, 6e4, 2e3, 5e5, 300.0),
+             lambda: sprung_mass(1500.0, 3e5, 1e3)]
+    return [Vehicle(f"v{i}", kinds[i % 3](), lane, road, start=s, speed=SpeedLaw.constant(u))
+            for i, (s, u) in enumerate(zip(starts, speeds))]
+
+
+def _ordinary(lane, vehicles, n, solver="fast", method="wilson"):
+    C = 2e-4 * lane.K + 0.3 * lane.M
+    system = CoupledSystem(lane.M, C, lane.K, vehicles)
+    U = np.full((n + 1, lane.ndof), np.nan)
+
+    def record(k, st, F):
+        U[k] = st.u[: lane.ndof]
+
+    log = run(system, make_integrator(method, DT), make_solver(solver), n, record=record)
+    assert log.complete
+    return U
+
+
+def _stream(lane, vehicles, n, solver="fast", method="wilson", compiled=True):
+    C = 2e-4 * lane.K + 0.3 * lane.M
+    members = plan_stream(vehicles, DT, n)
+    U = np.full((n + 1, lane.ndof), np.nan)
+    counts = []
+
+    def recorder(system, active):
+        counts.append(len(active))
+
+        def record(k, st, F):
+            assert np.isnan(U[k, 0])          # every step recorded once
+            assert len(F) == len(active)
+            U[k] = st.u[: lane.ndof]
+        return record
+
+    log = run_stream(lane.M, C, lane.K, members, make_integrator(method, DT),
+                     make_solver(solver), n, recorder=recorder, compiled_step=compiled)
+    assert log.complete and log.steps_done == n
+    assert not np.isnan(U).any()
+    return U, log, members, counts
+
+
+def _close(A, B, tol=1e-8):
+    scale = np.max(np.abs(B))
+    assert scale > 0
+    assert np.max(np.abs(A - B)) <= tol * scale, np.max(np.abs(A - B)) / scale
+
+
+@pytest.mark.parametrize("method", ["wilson", "newmark"])
+def test_vehicles_leaving_change_nothing_on_a_rough_road(method):
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    road = SinusoidalRoad(0.003, 3.1, phase=0.2)
+    n = 800        # 4 s: the vehicles cross at different speeds and leave one after another
+    args = ([6.0, 3.0, 1.0], [16.0, 13.0, 11.0])
+    U_ref = _ordinary(lane, _vehicles(lane, road, *args), n, method=method)
+    U, log, members, counts = _stream(lane, _vehicles(lane, road, *args), n, method=method)
+    assert all(m.join == 0 for m in members) and all(m.leave <= n for m in members)
+    assert counts[0] == 3 and counts[-1] == 0 and log.stretches == 4
+    _close(U, U_ref)
+
+
+def test_vehicles_joining_on_the_approach_change_nothing_on_a_smooth_road():
+    shift = 40.0
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    long_lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0 + shift, exit=EXIT)
+    road = _Flat()
+    starts, speeds = [4.0, -8.0, -30.0], [14.0, 14.0, 15.0]
+    n = 900
+    U_ref = _ordinary(long_lane, _vehicles(long_lane, road, [s + shift for s in starts], speeds), n)
+    U, log, members, counts = _stream(lane, _vehicles(lane, road, starts, speeds), n)
+    assert [m.join > 0 for m in members] == [False, True, True]
+    assert max(counts) <= 3 and log.stretches >= 5
+    _close(U, U_ref)
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_the_stream_agrees_with_the_reference_solver(compiled):
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    road = SinusoidalRoad(0.002, 4.3, phase=0.7)
+    starts, speeds = [2.0, -12.0, -25.0, -41.0], [15.0, 12.0, 16.0, 13.0]
+    n = 900
+    U_fast, log, _, _ = _stream(lane, _vehicles(lane, road, starts, speeds), n,
+                                compiled=compiled)
+    U_ref, _, _, _ = _stream(lane, _vehicles(lane, road, starts, speeds), n, solver="reference")
+    _close(U_fast, U_ref)
+    if compiled:
+        assert log.timers["compiled_steps"] > 0
+
+
+def test_a_vehicle_that_would_join_on_the_deck_is_refused():
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=3.0, exit=EXIT)
+    veh = _vehicles(lane, _Flat(), [-20.0], [15.0])[0]     # a 4 m wheelbase, a 3 m approach
+    with pytest.raises(ValueError, match="join on the deck"):
+        plan_stream([veh], DT, 1000)
+
+
+def test_a_vehicle_that_would_run_off_the_lane_is_refused():
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=2.0)
+    veh = _vehicles(lane, _Flat(), [6.0], [15.0])[0]
+    with pytest.raises(ValueError, match="run off lane"):
+        plan_stream([veh], DT, 1000)
