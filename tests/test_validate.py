@@ -58,3 +58,12 @@ def test_boolean_refuses_text_that_python_would_read_as_true():
         probs = []
         assert boolean(node({"flag": bad}), "flag", probs, default=True) is True
         assert [p.message for p in probs] == [f"'flag' must be true or false, got {bad!r}"]
+
+
+def test_an_integer_beyond_the_float_range_is_a_problem_not_a_crash():
+    from vbgen.validate import is_number
+
+    assert not is_number(10 ** 400) and is_number(10 ** 300)
+    probs = []
+    assert number(node({"seed": 10 ** 400}), "seed", probs, integer=True, default=7) == 7
+    assert len(probs) == 1 and "seed" in probs[0].message

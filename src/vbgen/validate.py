@@ -34,9 +34,14 @@ _LABEL = re.compile(r"[A-Za-z0-9_][A-Za-z0-9_+\-]{0,63}\Z")
 
 
 def is_number(value: Any) -> bool:
-    """True for a finite int or float that is not a boolean (YAML's ``true`` is no number)."""
-    return (isinstance(value, (int, float)) and not isinstance(value, bool)
-            and math.isfinite(float(value)))
+    """True for a finite int or float that is not a boolean (YAML's ``true`` is no number).
+    An integer beyond the float range (``10**400``) is not finite either."""
+    if not isinstance(value, (int, float)) or isinstance(value, bool):
+        return False
+    try:
+        return math.isfinite(float(value))
+    except OverflowError:
+        return False
 
 
 def unknown_keys(node: Node, allowed: Iterable[str], problems: list[Problem],

@@ -35,6 +35,9 @@ class Results:
     dataset: Any
     summary: dict
     warnings: list = field(default_factory=list)
+    #: Further files of the run folder, name → text (a traffic run's ``traffic.csv``, its
+    #: realised stream, and ``rainflow.csv``: docs/traffic.md)
+    files: dict = field(default_factory=dict)
 
     @property
     def complete(self) -> bool:
@@ -99,6 +102,9 @@ class Results:
         data = ds.to_netcdf(engine="h5netcdf")
         write_atomic(paths[1], bytes(data))
         paths.extend(write_plots(self.dataset, out))
+        for name, text in self.files.items():
+            write_atomic(out / name, text)
+            paths.append(out / name)
         return paths        # the copies of the inputs are listed in inputs/manifest.json
 
 

@@ -34,7 +34,7 @@ from .modules import _cache_root, _imported_module, _selfcheck_cached, compiled_
 from .comfort import comfort_section, resolve_comfort
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",
-            "end", "outputs", "bridge_modes", "static_run", "comfort", "contact"}
+            "end", "outputs", "bridge_modes", "static_run", "comfort", "contact", "traffic"}
 VEHICLE_KEYS = {"name", "vehicle", "module", "force", "parameters", "lane", "start", "offset",
                 "speed", "speed_kmh", "acceleration", "direction"}
 INTEGRATOR_KEYS = {"method", "dt", "theta", "beta", "gamma", "alpha", "load"}
@@ -118,6 +118,9 @@ class Scenario:
     #: solves a step may take before its contact set settles (docs/contact.md)
     contact: str = "linear"
     contact_max_iterations: int = 20
+    #: ``traffic:``: the realised stream of vehicles (vbgen.study.traffic_run.TrafficRun), whose
+    #: vehicles join and leave during the run; ``vehicles`` is then empty (docs/traffic.md)
+    traffic: Any = None
 
 
 # ---------------------------------------------------------------------------------------------
@@ -172,7 +175,9 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     # -- read every section (the order is the order the problems are reported in) ------------
     bridge, lanes = _bridge_section(root, base, problems)
     rnode, rspec = _roughness_section(root, base, problems)
-    vehicle_specs = _vehicles_section(root, base, lanes, bridge is not None, problems)
+    tspec = _traffic_section(root, base, lanes, bridge is not None, problems)
+    vehicle_specs = ([] if _has(root, "traffic")
+                     else _vehicles_section(root, base, lanes, bridge is not None, problems))
     inode, method, iparams, dt = _integrator_section(root, problems)
     solver_name, solver_options = _solver_section(root, problems)
     if solver is not None:
@@ -196,25 +201,21 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     # -- build the vehicles on their lanes and the road ---------------------------------------
     roughness = _build_roughness(rnode, rspec, lanes)
     vehicles = _build_vehicles(vehicle_specs, lanes, roughness, file, problems)
+    traffic = _build_traffic(tspec, lanes, roughness, problems)
     if problems:
         raise InputError(problems)
 
     # -- time step, end time, outputs ----------------------------------------------------------
-    freqs, bridge_f = _frequencies(vehicles, bridge, bridge_modes)
-    _check_damping(bridge, bridge_f, root)
-    t_end = _end_time(end, vehicles, root)
-    if dt is not None:        # a dt of 1e-300 is refused before an integrator is made of it
-        _check_steps(t_end, dt, vehicles, root, inode)
-    integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
-    _check_steps(t_end, dt, vehicles, root, inode)
-    n_steps = max(int(math.ceil(t_end / dt - 1e-9)), 1)
-    _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
+    freqs, bridge_f, integ, chk, dt, t_end, n_steps = _run_length(
+        vehicles, traffic, roughness, bridge, bridge_modes, end, (method, iparams, dt, inode),
+        root, warnings)
     (bridge_outputs, point_outputs, vehicle_outputs, contact_forces, forces, envelope_forces,
      envelopes) = _outputs(onode, bridge, lanes, vehicles, problems)
     from .field_record import parse_field
     field_output = parse_field(onode, bridge, dt, n_steps, problems)
     comfort = resolve_comfort(comfort_points, vehicles, problems, file, root.key_line("comfort"))
-    static_run = boolean(root, "static_run", problems, default=True) if root.is_map() else True
+    static_run = (boolean(root, "static_run", problems, default=traffic is None)
+                  if root.is_map() else True)
     if onode is not None and not problems:
         problems.extend(_summary_key_problems(onode, bridge_outputs, point_outputs,
                                               vehicle_outputs, vehicles, contact_forces, forces))
@@ -229,10 +230,69 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                   {"vehicles_hz": freqs, "bridge_hz": bridge_f}, forces, envelope_forces,
                   envelopes)
     sc.field_output = field_output
+    sc.traffic = traffic
     sc.inputs = _input_record(scenario, root, base, bridge)
     sc.comfort = comfort
     sc.contact, sc.contact_max_iterations = _contact_vehicles(contact, vehicles, root, file)
     return sc
+
+
+def _run_length(vehicles: list, traffic, roughness, bridge, bridge_modes: int, end: dict,
+                integrator: tuple, root: Node, warnings: list) -> tuple:
+    """The frequencies of interest, the integrator and its step, the end time and the steps
+    (freqs, bridge_f, integ, chk, dt, t_end, n_steps), every vehicle checked to stay on its
+    lane (a stream's: to join on its lane's approach and leave it past the deck)."""
+    method, iparams, dt, inode = integrator
+    moving = vehicles if traffic is None else traffic.vehicles
+    freqs, bridge_f = _frequencies(moving, bridge, bridge_modes)
+    _check_damping(bridge, bridge_f, root)
+    if traffic is None:
+        t_end = _end_time(end, vehicles, root)
+    else:        # a stream's vehicles: one highest frequency per type, no end of their own
+        from .traffic_run import stream_end_time, stream_frequencies
+        freqs, t_end = stream_frequencies(moving), stream_end_time(moving, end)
+    if dt is not None:        # a dt of 1e-300 is refused before an integrator is made of it
+        _check_steps(t_end, dt, vehicles, root, inode)
+    integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
+    _check_steps(t_end, dt, vehicles, root, inode)
+    n_steps = max(int(math.ceil(t_end / dt - 1e-9)), 1)
+    if traffic is None:
+        _check_runs_stay_on_lane(vehicles, roughness, n_steps, dt, t_end, root)
+    else:
+        from .traffic_run import plan
+        plan(traffic, dt, n_steps, root.get("traffic"))
+    return freqs, bridge_f, integ, chk, dt, t_end, n_steps
+
+
+def _has(root: Node, key: str) -> bool:
+    return root.is_map() and root.has(key)
+
+
+def _traffic_section(root: Node, base: Path, lanes: dict, have_bridge: bool, problems):
+    """``traffic:`` → its TrafficSpec (vbgen.study.traffic), or None; with it, ``vehicles:``
+    and the features a stream does not take are problems."""
+    if not _has(root, "traffic"):
+        return None
+    from .traffic import parse_traffic
+    from .traffic_run import unsupported_problems
+    if root.has("vehicles"):
+        problems.append(root.problem("both 'vehicles' and 'traffic'",
+                                     "give the vehicles either as a list (vehicles:) or as a "
+                                     "stream (traffic:), not both", key="vehicles"))
+    unsupported_problems(root, problems)
+    return parse_traffic(root, base, lanes, have_bridge, problems)
+
+
+def _build_traffic(tspec, lanes: dict, roughness, problems):
+    """The realised stream of ``tspec`` (vbgen.study.traffic_run.TrafficRun), or None."""
+    if tspec is None:
+        return None
+    from .traffic import realise
+    from .traffic_run import TrafficRun, stream_vehicles
+    rows = realise(tspec, lanes, problems)
+    if not rows:
+        return None
+    return TrafficRun(tspec, rows, stream_vehicles(rows, tspec, lanes, roughness))
 
 
 def _description_problems(root: Node, problems) -> None:

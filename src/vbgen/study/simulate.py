@@ -73,11 +73,12 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     for w in sc.warnings:
         _warnings.warn(w, CoarseStepWarning, stacklevel=2)
     bridge = sc.bridge
-    system = CoupledSystem(bridge.M, bridge.C, bridge.K, sc.vehicles)
-    lin = _linear_solver(sc)
     arr = _history_arrays(sc)
     times = np.arange(sc.n_steps + 1) * sc.integrator.dt
-    record = _recorder(sc, system, arr)
+    lin = _linear_solver(sc)
+    if sc.traffic is None:
+        system = CoupledSystem(bridge.M, bridge.C, bridge.K, sc.vehicles)
+        record = _recorder(sc, system, arr)
 
     lift_msgs = []
 
@@ -90,8 +91,13 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     # One BLAS thread for the time loop: its dense work is a few hundred rows per step, where a
     # multi-threaded BLAS on a few shared cores was measured 5–10× slower (docs/performance.md).
     with _one_blas_thread():
-        log = run(system, sc.integrator, lin, sc.n_steps, record=record, progress=bar, warn=warn,
-                  contact=sc.contact, max_iterations=sc.contact_max_iterations)
+        if sc.traffic is None:
+            log = run(system, sc.integrator, lin, sc.n_steps, record=record, progress=bar,
+                      warn=warn, contact=sc.contact, max_iterations=sc.contact_max_iterations)
+        else:      # vehicles join and leave: docs/traffic.md
+            from .traffic_run import run_traffic
+            log, extremes = run_traffic(sc, arr, _rows_recorder(sc, bridge.ndof, arr),
+                                        _stretch_forces(sc), lin, bar, warn)
     t_loop = time.perf_counter()
     if isinstance(bar, _Progress) and not log.complete:
         sys.stderr.write("\n")
@@ -113,7 +119,19 @@ def simulate(scenario, *, base_dir=None, progress=None, solver: str | None = Non
     ds = cf_variables(ds)     # the comfort variables came after _dataset's CF pass
     from .provenance import collect, record
     record(collect(sc, solver=solver), summary, ds)   # docs/provenance.md
-    return Results(ds, summary, summary["warnings"])
+    files = {}
+    if sc.traffic is not None:       # the realised stream, replayable, and its statistics
+        from .traffic_run import traffic_results
+        files = traffic_results(sc, times, arr, log, extremes, summary)
+    return Results(ds, summary, summary["warnings"], files)
+
+
+def _stretch_forces(sc):
+    """``make(system)``: a stretch's force recorder (no static companion), or None."""
+    if sc.forces is None:
+        return lambda system: None
+    from .force_record import ForceRecorder
+    return lambda system: ForceRecorder(sc.forces, system, sc.bridge, False)
 
 
 def _tensile_record_warning(log) -> list[str]:
@@ -171,7 +189,7 @@ def _recorder(sc, system, arr):
     """
     outs = sc.bridge_outputs
     bridge = sc.bridge
-    Cout = sp.vstack([o.row for o in outs]).tocsr() if outs else sp.csr_matrix((0, system.nb))
+    Cout = _output_matrix(sc, system.nb)
     W = None
     if sc.static_run and outs:
         lu = bridge.factor_K()
@@ -179,10 +197,7 @@ def _recorder(sc, system, arr):
         if W.ndim == 1:
             W = W[:, None]
     nct = sum(v.nc for v in sc.vehicles)
-    nb = system.nb
-    c_ptr, c_idx, c_val = (np.ascontiguousarray(x) for x in (Cout.indptr, Cout.indices, Cout.data))
-    c_ptr, c_idx = c_ptr.astype(np.int64), c_idx.astype(np.int64)
-    c_val = c_val.astype(np.float64)
+    record_rows = _rows_recorder(sc, system.nb, arr)
     if W is not None:
         W = np.ascontiguousarray(W, dtype=np.float64)
     from .force_record import EnvelopeRecorder, ForceRecorder
@@ -199,12 +214,9 @@ def _recorder(sc, system, arr):
             if erec is not None:
                 erec.record(state.t, u, v, a, forces)
     arr["_envelopes"] = erec
-    from .field_record import field_recorder
-    record_field = field_recorder(sc, nb, arr)     # outputs.field, else None
 
     def record(k, state, forces):
-        _record_rows(k, state.u, state.v, state.a, nb, c_ptr, c_idx, c_val, arr["bd"],
-                     arr["bv"], arr["ba"], arr["vd"], arr["vv"], arr["va"])
+        record_rows(k, state)
         if W is not None:
             rs = arr["bs"][k]
             rs[:] = 0.0
@@ -214,10 +226,34 @@ def _recorder(sc, system, arr):
             arr["cf"][k] = np.concatenate(forces)
         if record_forces is not None:
             record_forces(k, state, forces)
+
+    return record
+
+
+def _output_matrix(sc, nb: int):
+    """The bridge outputs' rows over the free DOFs (CSR, one row per output)."""
+    outs = sc.bridge_outputs
+    return sp.vstack([o.row for o in outs]).tocsr() if outs else sp.csr_matrix((0, nb))
+
+
+def _rows_recorder(sc, nb: int, arr):
+    """``record_rows(k, state)``: row k of the bridge outputs and the vehicle DOFs (one
+    compiled call: the CSR products of the outputs' rows, in scipy's summation order) and of
+    the displacement field (``outputs.field``)."""
+    Cout = _output_matrix(sc, nb)
+    c_ptr, c_idx, c_val = (np.ascontiguousarray(x) for x in (Cout.indptr, Cout.indices, Cout.data))
+    c_ptr, c_idx = c_ptr.astype(np.int64), c_idx.astype(np.int64)
+    c_val = c_val.astype(np.float64)
+    from .field_record import field_recorder
+    record_field = field_recorder(sc, nb, arr)     # outputs.field, else None
+
+    def record_rows(k, state):
+        _record_rows(k, state.u, state.v, state.a, nb, c_ptr, c_idx, c_val, arr["bd"],
+                     arr["bv"], arr["ba"], arr["vd"], arr["vv"], arr["va"])
         if record_field is not None:
             record_field(k, state.u)
 
-    return record
+    return record_rows
 
 
 def _progress_bar(progress, sc):
@@ -411,7 +447,8 @@ def _summary(sc, times, arr, log, lin, wall):
 def _record_rows(k, u, v, a, nb, ptr, idx, val, bd, bv, ba, vd, vv, va
                  ):  # pragma: no cover - compiled
     """Row k of the recorded histories: Cout·u_b, Cout·v_b, Cout·a_b (CSR, summed in index
-    order like scipy's product) and the vehicle DOFs u[nb:], v[nb:], a[nb:]."""
+    order like scipy's product) and the vehicle DOFs u[nb:], v[nb:], a[nb:] (as many as vd
+    has columns: a traffic stream's vehicles, which change, are not recorded)."""
     for i in range(ptr.shape[0] - 1):
         su = 0.0
         sv = 0.0
@@ -425,7 +462,7 @@ def _record_rows(k, u, v, a, nb, ptr, idx, val, bd, bv, ba, vd, vv, va
         bd[k, i] = su
         bv[k, i] = sv
         ba[k, i] = sa
-    for j in range(u.shape[0] - nb):
+    for j in range(min(vd.shape[1], u.shape[0] - nb)):
         vd[k, j] = u[nb + j]
         vv[k, j] = v[nb + j]
         va[k, j] = a[nb + j]

@@ -1,0 +1,130 @@
+"""A scenario's traffic stream run end to end (vbgen.study.traffic_run, docs/traffic.md).
+
+References: an ordinary scenario run of the same vehicle (vbgen.study.simulate without
+traffic), which must give the stream's bridge response shifted by the vehicle's join time (a
+smooth road: the vehicle waits on the approach in static equilibrium either way); the
+reference solver on the same stream (assemble and factorise the whole system every step); and
+the replay of the run's own traffic.csv, which must give the same histories bit for bit.
+"""
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from vbgen.errors import InputError
+from vbgen.study.simulate import simulate
+
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples"
+BRIDGE = str(EXAMPLES / "cable_stayed_small" / "bridge.yaml")
+TRUCK = "vbgen_generated.two_axle_truck"
+TRAILER = "vbgen_generated.tractor_trailer"
+OUTPUTS = {"bridge": [{"name": "mid", "node": 25, "dof": "uz"},
+                      {"name": "quarter", "lane": "east", "s": 130.0}],
+           "members": [{"name": "stay", "element": "stay_T1s52R", "components": ["N"]}]}
+
+
+def _traffic(seed=3, duration=14.0):
+    return {"seed": seed, "duration": duration,
+            "mix": [{"name": "truck", "module": TRUCK, "share": 0.6},
+                    {"name": "semi", "module": TRAILER, "share": 0.4}],
+            "lanes": [{"lane": "east", "direction": "forward",
+                       "headway": {"distribution": "exponential", "mean": 4.0, "min": 1.5},
+                       "speed_kmh": {"distribution": "normal", "mean": 70, "sd": 8,
+                                     "min": 50, "max": 90}},
+                      {"lane": "west", "direction": "reverse",
+                       "headway": {"distribution": "uniform", "min": 3.0, "max": 6.0},
+                       "speed_kmh": 60}]}
+
+
+def _scenario(tmp_path, traffic, end=None, **extra):
+    sc = {"bridge": BRIDGE, "traffic": traffic, "integrator": {"method": "wilson", "dt": 0.01},
+          "end": end or {"time": 20.0}, "outputs": OUTPUTS, **extra}
+    return sc
+
+
+def test_a_two_way_stream_runs_and_says_what_happened(tmp_path):
+    res = simulate(_scenario(tmp_path, _traffic()), base_dir=tmp_path, progress=False)
+    s = res.summary
+    assert s["complete"] is True
+    t = s["traffic"]
+    assert t["vehicles"] >= 4 and t["in_run"] == t["vehicles"]
+    assert t["stretches"] > 2 and 1 <= t["most_vehicles_at_once"] <= t["vehicles"]
+    assert set(res.files) == {"traffic.csv", "traffic_vehicles.csv", "rainflow.csv"}
+    mid = res.dataset["bridge_displacement"].sel(bridge_output="mid").values
+    dist = t["responses"]["mid"]["distribution"]
+    assert dist["min"] == pytest.approx(np.min(mid)) and dist["max"] == pytest.approx(np.max(mid))
+    assert dist["percentiles"]["p50"] == pytest.approx(np.median(mid))
+    assert t["responses"]["stay.N"]["rainflow"]["max_range"] <= (
+        s["outputs"]["stay.N"]["range"] * (1 + 1e-12))
+    written = res.write(tmp_path / "out")
+    assert (tmp_path / "out" / "traffic.csv") in written
+    lines = (tmp_path / "out" / "traffic_vehicles.csv").read_text().splitlines()
+    assert len(lines) == t["vehicles"] + 1
+    json.loads((tmp_path / "out" / "summary.json").read_text())
+
+
+def test_the_stream_agrees_with_the_reference_solver(tmp_path):
+    sc = _scenario(tmp_path, _traffic(seed=5, duration=8.0), end={"time": 12.0})
+    fast = simulate(sc, base_dir=tmp_path, progress=False)
+    ref = simulate(sc, base_dir=tmp_path, progress=False, solver="reference")
+    for var in ("bridge_displacement", "bridge_acceleration"):
+        a, b = fast.dataset[var].values, ref.dataset[var].values
+        assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(b))
+    a = fast.dataset["force"].values - fast.dataset["force_dead"].values
+    b = ref.dataset["force"].values - ref.dataset["force_dead"].values
+    assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(b))
+
+
+def test_a_replayed_stream_is_the_same_run(tmp_path):
+    first = simulate(_scenario(tmp_path, _traffic()), base_dir=tmp_path, progress=False)
+    (tmp_path / "stream.csv").write_text(first.files["traffic.csv"])
+    replay = {"mix": _traffic()["mix"], "replay": "stream.csv"}
+    again = simulate(_scenario(tmp_path, replay), base_dir=tmp_path, progress=False)
+    assert again.files["traffic.csv"] == first.files["traffic.csv"]
+    np.testing.assert_array_equal(again.dataset["bridge_displacement"].values,
+                                  first.dataset["bridge_displacement"].values)
+
+
+def test_one_vehicle_of_a_stream_is_the_ordinary_run_shifted_by_its_join_time(tmp_path):
+    import vbgen_generated.two_axle_truck as mod
+    cx, _ = mod.contact_positions(np.array(mod.PARAM_DEFAULTS, float))
+    front, span = float(np.max(cx)), float(np.ptp(cx))
+    u, t_e, dt = 20.0, 0.37, 0.01
+    # written by hand: the replay format of docs/traffic.md
+    (tmp_path / "one.csv").write_text(
+        "id,type,lane,direction,offset_m,entry_time_s,speed_m_s,gross_weight_N,slowed,"
+        f"delayed,parameters\n0,truck,east,forward,0.0,{t_e!r},{u!r},,false,false,{{}}\n")
+    mix = [{"name": "truck", "module": TRUCK, "share": 1.0}]
+    outputs = {"bridge": OUTPUTS["bridge"]}
+    stream = simulate({"bridge": BRIDGE, "traffic": {"mix": mix, "replay": "one.csv"},
+                       "integrator": {"method": "wilson", "dt": dt}, "end": {"time": 16.0},
+                       "outputs": outputs}, base_dir=tmp_path, progress=False)
+    join = math.ceil((t_e + span / u) / dt - 1e-9)       # the rear contact on the lane
+    start = -front + u * (join * dt - t_e)               # the vehicle origin then
+    n = 1600 - join
+    ordinary = simulate({"bridge": BRIDGE, "static_run": False,
+                         "vehicles": [{"module": TRUCK, "lane": "east", "start": start,
+                                       "speed": u}],
+                         "integrator": {"method": "wilson", "dt": dt}, "end": {"time": n * dt},
+                         "outputs": outputs}, base_dir=tmp_path, progress=False)
+    a = stream.dataset["bridge_displacement"].values
+    b = ordinary.dataset["bridge_displacement"].values
+    assert b.shape[0] == n + 1
+    assert np.max(np.abs(b)) > 1e-4                           # the truck crossed the deck
+    assert np.all(a[:join + 1] == 0.0)                        # nothing before it joined
+    assert np.max(np.abs(a[join:] - b)) <= 1e-8 * np.max(np.abs(b))
+
+
+def test_what_a_stream_cannot_take_is_refused_with_the_place(tmp_path):
+    sc = _scenario(tmp_path, _traffic(), contact="unilateral", static_run=True,
+                   vehicles=[{"module": TRUCK, "lane": "east", "start": 5.0, "speed": 10.0}])
+    sc["outputs"] = {**OUTPUTS, "vehicle": {"name": "x"}}
+    with pytest.raises(InputError) as exc:
+        simulate(sc, base_dir=tmp_path, progress=False)
+    text = str(exc.value)
+    for words in ("both 'vehicles' and 'traffic'", "'static_run' is not available",
+                  "outputs.vehicle is not available", "contact: unilateral is not available"):
+        assert words in text
