@@ -133,3 +133,35 @@ def test_a_vehicle_that_would_run_off_the_lane_is_refused():
     veh = _vehicles(lane, _Flat(), [6.0], [15.0])[0]
     with pytest.raises(ValueError, match="run off lane"):
         plan_stream([veh], DT, 1000)
+
+
+@pytest.mark.parametrize("method", ["wilson", "newmark"])
+def test_vehicles_on_two_lanes_take_the_compiled_step(method, monkeypatch):
+    """Two lanes (two lane objects over one beam, the second with a longer approach): one
+    fleet over both lanes' fleets (coupling.MERGE_LANES) takes the compiled step; the same run
+    with a fleet per lane takes the stage-by-stage path. They agree to round-off, and the
+    reference solver agrees with both."""
+    from vbgen.coupled import coupling
+    lane_a = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    lane_b = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=16.0, exit=EXIT)
+    road = SinusoidalRoad(0.003, 3.1, phase=0.2)
+    n = 700
+
+    def fleet_run(merge, solver="fast"):
+        monkeypatch.setattr(coupling, "MERGE_LANES", merge)
+        vs = (_vehicles(lane_a, road, [6.0, 1.0], [16.0, 12.0])
+              + _vehicles(lane_b, road, [9.0], [14.0]))
+        C = 2e-4 * lane_a.K + 0.3 * lane_a.M
+        system = CoupledSystem(lane_a.M, C, lane_a.K, [vs[0], vs[2], vs[1]])
+        U = []
+        log = run(system, make_integrator(method, DT), make_solver(solver), n,
+                  record=lambda k, st, F: U.append(np.concatenate([st.u, np.concatenate(F)])))
+        assert log.complete
+        return np.array(U), log
+
+    U_merged, log_m = fleet_run(True)
+    U_lanes, log_l = fleet_run(False)
+    U_ref, _ = fleet_run(True, "reference")
+    assert log_m.timers["compiled_steps"] == n and log_l.timers["compiled_steps"] == 0
+    _close(U_merged, U_lanes, 1e-11)
+    _close(U_merged, U_ref)

@@ -128,3 +128,25 @@ def test_what_a_stream_cannot_take_is_refused_with_the_place(tmp_path):
     for words in ("both 'vehicles' and 'traffic'", "'static_run' is not available",
                   "outputs.vehicle is not available", "contact: unilateral is not available"):
         assert words in text
+
+
+def test_a_stream_on_two_lanes_takes_the_compiled_step(tmp_path, monkeypatch):
+    """vbgen's own lanes (compiled kinematics per lane) in one fleet: the compiled step, the
+    same numbers as one fleet per lane on the stage-by-stage path."""
+    from vbgen.coupled import coupling
+    sc = _scenario(tmp_path, _traffic(seed=3, duration=14.0), end={"time": 20.0})
+    merged = simulate(sc, base_dir=tmp_path, progress=False)
+    monkeypatch.setattr(coupling, "MERGE_LANES", False)
+    lanes = simulate(sc, base_dir=tmp_path, progress=False)
+    from vbgen.study.scenario import load_scenario
+    members = load_scenario(sc, base_dir=tmp_path).traffic.members
+    busy = sum(any(m.join <= k < m.leave for m in members)
+               for k in range(merged.summary["steps"]))
+    lanes_at_once = sum(len({m.vehicle.lane.name for m in members if m.join <= k < m.leave}) > 1
+                        for k in range(merged.summary["steps"]))
+    assert lanes_at_once > 100            # the two lanes are loaded together for a while
+    assert merged.summary["timers"]["compiled_steps"] == busy     # every step with a vehicle
+    assert lanes.summary["timers"]["compiled_steps"] == busy - lanes_at_once
+    for var in ("bridge_displacement", "bridge_acceleration", "force"):
+        a, b = merged.dataset[var].values, lanes.dataset[var].values
+        assert np.max(np.abs(a - b)) <= 1e-9 * np.max(np.abs(b))

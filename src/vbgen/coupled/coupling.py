@@ -502,6 +502,17 @@ class Vehicle:
 # The coupled system
 # ---------------------------------------------------------------------------------------------
 
+#: Vehicles on several lanes (or profiles) in one fleet over the lanes' own fleets (False:
+#: one fleet per lane and profile, the stage-by-stage path; tests compare the two).
+MERGE_LANES = True
+
+
+def _mergeable(vehicles) -> bool:
+    """One fleet can hold these vehicles: the lanes give one width of shape values, and every
+    vehicle has DOFs (a moving force takes the per-vehicle path of the solver)."""
+    return len({v.w for v in vehicles}) == 1 and all(v.nv > 0 for v in vehicles)
+
+
 class CoupledSystem:
     """Bridge (sparse Mb, Cb, Kb over free DOFs) + vehicles, in one vector [x_b, x_v1, …]."""
 
@@ -531,6 +542,13 @@ class CoupledSystem:
             for fleet in self._fleets:   # vbgen's own lane and roughness: compiled kinematics
                 if FleetKinematics.usable(fleet):
                     fleet.kinematics = FleetKinematics(fleet)
+            if MERGE_LANES and len(self._fleets) > 1 and _mergeable(self.vehicles):
+                # one fleet of every vehicle, in order, over the lanes' own fleets: the packed
+                # blocks and the compiled step then take every scenario (docs/architecture.md)
+                whole = Fleet(self.vehicles, list(range(len(self.vehicles))), self.offsets,
+                              self.nb)
+                whole.join_parts([(f, f.index) for f in self._fleets])
+                self._fleets = [whole]
         return self._fleets
 
     def contact_shapes(self, t: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
@@ -918,7 +936,10 @@ class _Loop:
         # path: the coupled-only work of a step is one compiled call after the stamps
         self.fused = None
         if compiled and self.packed and CoupledStep.usable(solver, fleets, nveh):
-            self.fused = CoupledStep(fleets[0], solver, self.size, self.loc, products=products)
+            # the overlapped step looks one lane's kinematics ahead inside its compiled call;
+            # a fleet over several lanes takes the serial step
+            self.fused = CoupledStep(fleets[0], solver, self.size, self.loc, products=products,
+                                     overlap=False if fleets[0].parts is not None else None)
         self.t_blocks = self.t_solve = 0.0
         self.n_compiled = 0
         self.contact = None     # the run's UnilateralContact, if any (set by run)

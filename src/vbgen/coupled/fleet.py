@@ -508,6 +508,21 @@ class Fleet:
         #: attached by the time loop: it masks the tyres in the air around the stamps; None
         #: for the linear contact model.
         self.airborne = None
+        #: For a fleet over several lanes (or profiles): its parts, one fleet per (lane,
+        #: profile) with the positions of their contacts and vehicles in this one
+        #: (:meth:`join_parts`); None for a fleet of one lane.
+        self.parts = None
+
+    def join_parts(self, parts) -> None:
+        """Make this fleet (of vehicles on several lanes) take its contact kinematics from
+        ``parts``: one fleet per (lane, profile) of some of its vehicles, given as (fleet,
+        the positions of that fleet's vehicles in this one). Everything after the kinematics
+        (stamps, blocks, forces, the compiled step) then works on this fleet's buffers as for
+        one lane."""
+        self.parts = []
+        for part, where in parts:
+            cidx = np.concatenate([np.arange(self.coff[i], self.coff[i + 1]) for i in where])
+            self.parts.append((part, cidx.astype(np.int64), np.asarray(where, np.int64)))
 
     def _init_speed_laws(self, vs) -> None:
         """Start positions, directions and the speed laws of every vehicle, flat (the input
@@ -636,6 +651,9 @@ class Fleet:
         with ``t_other``, the other slot at that time in the same lane-shape and roughness
         call. If a batched call raises, each vehicle's own ``contact_state`` is used instead,
         which raises with that vehicle's context."""
+        if self.parts is not None:
+            self._evaluate_parts(t, slot, t_other)
+            return
         want = [None, None]
         if self.tag[slot] != t:
             want[slot] = t
@@ -667,6 +685,31 @@ class Fleet:
         # without the look-ahead
         if want[slot] is not None:
             self._per_vehicle(want[slot], slot)
+
+    def _evaluate_parts(self, t: float, slot: int, t_other: float | None) -> None:
+        """:meth:`evaluate` of a fleet over several lanes: each part evaluates its own
+        kinematics (one compiled call per lane and time for vbgen's lanes), copied into this
+        fleet's slots at the part's contacts and vehicles."""
+        todo = {slot: t}
+        if t_other is not None:
+            todo[1 - slot] = t_other
+        todo = {k: tk for k, tk in todo.items() if self.tag[k] != tk}
+        if not todo:
+            return
+        for k in todo:
+            self.tag[k] = None
+        for part, cidx, vidx in self.parts:
+            part.evaluate(t, slot, t_other)
+            for k, tk in todo.items():
+                if part.tag[k] != tk:      # a part of one vehicle evaluates one slot a call
+                    part.evaluate(tk, k)
+                for src, dst in zip(part.slot[k], self.slot[k]):
+                    dst[cidx] = src
+                self.s_slot[k][cidx] = part.s_slot[k]
+                self.uv[k, vidx] = part.uv[k]
+                self.av[k, vidx] = part.av[k]
+        for k, tk in todo.items():
+            self.tag[k] = tk
 
     def _batched(self, want) -> None:
         both = want[0] is not None and want[1] is not None

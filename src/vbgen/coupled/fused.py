@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "64077666b01747a5f2e1f25e68cef7e0d649c0aeacadaefebb95cba81d71e1b9"
+DEPENDENCIES_SHA256 = "d4a2984389e4f57f24ef61332ce7c05a8125832e591253d3051815e60eeae2c5"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -211,6 +211,8 @@ def run_stream(Mb, Cb, Kb, members: list[StreamMember], integ, solver, n_steps: 
             break
         state, prev_active = part.state, active
     log.timers["stream_cuts"] = t_cut
+    # a vehicle's stamp time accumulates over the stretches it is in: counted once
+    log.timers["kernel"] = sum(m.vehicle.kernel_time for m in members)
     return log
 
 
