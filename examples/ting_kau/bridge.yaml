@@ -3026,6 +3026,15 @@ lanes:
      offset: -1.425, direction: 1, approach: 200, exit: 200}
   - {name: lane3, girders: [{elements: GNC}, {elements: GNI}, {elements: GNO}],
      offset: 2.225, direction: 1, approach: 200, exit: 200}
+  # Lanes 4-6 of the south carriageway, traffic in -X (direction -1: s runs against the
+  # girders' node order), the mirror image of lanes 1-3: lane 4 next to the central gap.
+  # Left of travel is -Y there, so the same offsets from the south central girder.
+  - {name: lane4, girders: [{elements: GSC}, {elements: GSI}, {elements: GSO}],
+     offset: -5.075, direction: -1, approach: 200, exit: 200}
+  - {name: lane5, girders: [{elements: GSC}, {elements: GSI}, {elements: GSO}],
+     offset: -1.425, direction: -1, approach: 200, exit: 200}
+  - {name: lane6, girders: [{elements: GSC}, {elements: GSI}, {elements: GSO}],
+     offset: 2.225, direction: -1, approach: 200, exit: 200}
 damping:
   frequencies: [0.189, 2]
   ratios: [0.01, 0.01]

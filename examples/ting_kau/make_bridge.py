@@ -550,6 +550,13 @@ def to_yaml_text(m: Model, p: Params) -> str:
         w(f"  - {{name: {name}, girders: [{{elements: GNC}}, {{elements: GNI}}, {{elements: GNO}}],")
         w(f"     offset: {_num(round(y - p.y_central, 4))}, direction: 1, approach: {_num(p.lane_approach)}, "
           f"exit: {_num(p.lane_exit)}}}")
+    w("  # Lanes 4-6 of the south carriageway, traffic in -X (direction -1: s runs against the")
+    w("  # girders' node order), the mirror image of lanes 1-3: lane 4 next to the central gap.")
+    w("  # Left of travel is -Y there, so the same offsets from the south central girder.")
+    for k, (name, y) in enumerate(lane_centres(p).items()):
+        w(f"  - {{name: lane{k + 4}, girders: [{{elements: GSC}}, {{elements: GSI}}, {{elements: GSO}}],")
+        w(f"     offset: {_num(round(y - p.y_central, 4))}, direction: -1, approach: {_num(p.lane_approach)}, "
+          f"exit: {_num(p.lane_exit)}}}")
     w("damping:")
     w(f"  frequencies: [{_num(p.damping_f1)}, {_num(p.damping_f2)}]")
     w(f"  ratios: [{_num(p.damping_ratio)}, {_num(p.damping_ratio)}]")

@@ -113,3 +113,27 @@ def test_static_convoy_deflection_within_20_percent_of_table_2(bridge, check):
     assert abs(r.w / 0.2756 - 1) <= 0.20, f"static convoy deflection {r.w:.4f} m vs 0.2756 m"
     # the worst position is in the longer (475 m, Tsing Yi side) main span, as at point B
     assert 575.0 < r.x < 1050.0
+
+
+@pytest.mark.parametrize("north, south", [("lane1", "lane4"), ("lane2", "lane5"), ("lane3", "lane6")])
+def test_the_south_lanes_mirror_the_north_ones(bridge, north, south):
+    """Lanes 4-6 (south carriageway, travel in -X) are the mirror images of lanes 1-3: a load
+    at deck station x on a north lane deflects the north central girder as the same load at x
+    on the mirrored south lane deflects the south one (the deck is symmetric about y = 0)."""
+    model, lanes = bridge
+    ln, ls = lanes[north], lanes[south]
+    assert ls.direction == -1 and ls.length == pytest.approx(ln.length)
+    x = 351.0                                   # point A's station
+    u = {}
+    for name, lane, s in ((north, ln, ln.bridge_start + x), (south, ls, ls.bridge_end - x)):
+        dofs, N, _, _ = lane.shape(np.array([s]), np.array([lane.offset]))
+        f = np.zeros(model.ndof)
+        ok = dofs[0] >= 0
+        np.add.at(f, dofs[0][ok], -1.0e5 * N[0][ok])
+        u[name] = model.to_full(model.static(f))
+    row_n, row_s = model.node_index("DNC060"), model.node_index("DSC060")
+    w_n = u[north][model.full_dof(row_n, "uz")]
+    w_s = u[south][model.full_dof(row_s, "uz")]
+    assert w_n < 0 and w_s == pytest.approx(w_n, rel=1e-6)
+    # and the other carriageway moves less
+    assert abs(u[south][model.full_dof(row_n, "uz")]) < 0.5 * abs(w_s)
