@@ -471,3 +471,28 @@ def test_damping_override_does_not_change_the_shared_bridge(tmp_path):
     assert sc.bridge is not shared and sc.bridge.rayleigh_coefficients == (0.05, 0.0)
     assert shared.rayleigh_coefficients == ab and ab[0] > 0 and ab[1] > 0
     assert load_scenario(EX / "scenario.yaml").bridge is shared
+
+
+def test_the_traffic_example_loads_and_plans_its_stream():
+    """examples/ting_kau/traffic.yaml: its stream realised and planned (no run): vehicles on
+    the four lanes of both carriageways, each joining off the deck and after it entered, the
+    two directions of travel over the deck, the shipped modules' own contacts."""
+    from vbgen.study.scenario import load_scenario
+    sc = load_scenario(EX / "traffic.yaml")
+    assert any("exceeds the accuracy limit" in w for w in sc.warnings)   # the coarse step, said
+    tr = sc.traffic
+    assert sc.vehicles == [] and len(tr.rows) > 200
+    assert {r.lane for r in tr.rows} == {"lane1", "lane2", "lane4", "lane5"}
+    assert {r.type for r in tr.rows} == {"car", "truck", "semi"}
+    assert all(r.entry_time < 600.0 for r in tr.rows)
+    dt = sc.integrator.dt
+    assert len(tr.members) == len(tr.rows)
+    for m in tr.members:
+        veh = m.vehicle
+        s0 = veh.s_ref(m.join * dt)[0]
+        contacts = s0 + veh.direction * veh.cx
+        lane = veh.lane
+        assert np.all(contacts >= 0.0) and np.all(contacts <= lane.length)
+        assert np.all((contacts < lane.bridge_start) | (contacts > lane.bridge_end))
+    west = [m.vehicle for m in tr.members if m.vehicle.lane.name in ("lane4", "lane5")]
+    assert west and all(v.lane.direction == -1 and v.direction == 1 for v in west)
