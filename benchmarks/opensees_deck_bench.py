@@ -19,13 +19,16 @@ and 5, Newmark average acceleration, dt = 0.02 s.
 * vbgen: the same model read from the live domain (``vbgen.bridge.from_openseespy``; its first
   five frequencies checked against ``ops.eigen(5)``), two tractor–trailers (17-DOF vehicles, smooth
   road) at 20 m/s: (a) both on lane 1, the second one's front axle 20 m behind the first's
-  (the compiled one-lane step); (b) one per girder line in opposite directions, as in OpenSees
-  (the stage-by-stage step). Every run has the same steps (840: OpenSees's trucks, and vbgen's
-  first truck, enter at t = 0 and leave at 16.8 s; the second truck of (a) is then 20 m short).
-  (c) for scale, the OpenSees load itself in vbgen: the 10 axles as moving forces, no vehicle;
-  its deck deflection is compared with OpenSees's.
+  (the compiled step, overlapped); (b) one per girder line in opposite directions, as in
+  OpenSees (the compiled step over a fleet of both lanes). Every run has the same steps (840:
+  OpenSees's trucks, and vbgen's first truck, enter at t = 0 and leave at 16.8 s; the second
+  truck of (a) is then 20 m short). (c) for scale, the OpenSees load itself in vbgen: the 10
+  axles as moving forces, no vehicle; its deck deflection is compared with OpenSees's. (d) the
+  deck alone in vbgen's time loop (no vehicle): the step the coupled ones are measured
+  against. (e) (b) with one fleet per lane, the stage-by-stage step (b) took before the
+  fleets over several lanes.
 
-The runs alternate: OpenSees (BandGeneral, BandSPD), vbgen (a), (b), (c), ``--repeat`` times,
+The runs alternate: OpenSees (BandGeneral, BandSPD), vbgen (a) … (e), ``--repeat`` times,
 after one untimed vbgen warm-up of every case (numba's cache).
 
 Numba's threads: on a bridge this size vbgen's compiled step runs the bridge's and the
@@ -297,6 +300,10 @@ def scenario(case: str, folder: Path, n_steps: int) -> dict:
         vehicles = [{"name": f"axle{lane}{k + 1}", "force": p, "lane": f"lane{lane}",
                      "start": APPROACH - off, "speed": SPEED}
                     for lane in (1, 2) for k, (off, p) in enumerate(zip(AXLE_OFFSETS, AXLE_LOADS))]
+    if case == "d":
+        return {"bridge_alone": True, "steps": n_steps}
+    if case == "e":      # (b) with one fleet per lane: the stage-by-stage step it took before
+        return {**scenario("b", folder, n_steps), "separate_lanes": True}
     i_out = round(X_OUT / LE)
     return {"description": f"opensees_deck_bench case ({case})", "bridge": str(folder / "bridge.yaml"),
             "vehicles": vehicles,
@@ -306,9 +313,43 @@ def scenario(case: str, folder: Path, n_steps: int) -> dict:
                                    for line in (1, 2)], "contact_forces": False}}
 
 
+def bridge_alone_run(folder: Path, n_steps: int) -> dict:
+    """(d) The deck alone in vbgen's time loop: no vehicle, the same bridge file, integrator
+    and fast solver (``coupling.run`` on a system of the bridge only, its two uz recorded):
+    the step the coupled steps are measured against."""
+    from vbgen.coupled.coupling import CoupledSystem, run
+    from vbgen.solve.integrators import make_integrator
+    from vbgen.solve.solvers import make_solver
+    from vbgen.study.scenario import shared_bridge
+
+    t0 = time.perf_counter()
+    model = shared_bridge(folder / "bridge.yaml")
+    # the output rows over the free DOFs (uz_full = T u_free: the rows of T at those DOFs)
+    rows = []
+    for line in (1, 2):
+        e = np.zeros(6 * model.n_nodes)
+        e[model.full_dof(model.node_index(girder_node(line, round(X_OUT / LE))), "uz")] = 1.0
+        rows.append(np.asarray(model.to_free(e), float))
+    C_out = np.array(rows)
+    uz = np.zeros((n_steps + 1, 2))
+
+    def record(k, state, forces):
+        uz[k] = C_out @ state.u
+
+    system = CoupledSystem(model.M, model.C, model.K, [])
+    log = run(system, make_integrator("newmark", DT, beta=0.25, gamma=0.5), make_solver("fast"),
+              n_steps, record=record)
+    return {"wall": time.perf_counter() - t0, "steps": n_steps, "timers": log.timers, "uz": uz}
+
+
 def vbgen_run(data: dict, folder: Path) -> dict:
     """One ``vbgen.simulate`` call: its wall time, the loop's timers, the recorded uz."""
     from vbgen import simulate
+
+    if data.get("bridge_alone"):
+        return bridge_alone_run(folder, data["steps"])
+    from vbgen.coupled import coupling
+    coupling.MERGE_LANES = not data.pop("separate_lanes", False)
 
     t0 = time.perf_counter()
     with warnings.catch_warnings():
@@ -325,7 +366,8 @@ def vbgen_run(data: dict, folder: Path) -> dict:
 # -- the rounds and the tables ------------------------------------------------------------------
 
 CASES = {"a": "vbgen (a): 2 tractor–trailers, one lane", "b": "vbgen (b): 2 tractor–trailers, opposite lanes",
-         "c": "vbgen (c): the 10 axles as moving forces"}
+         "c": "vbgen (c): the 10 axles as moving forces", "d": "vbgen (d): the deck alone",
+         "e": "vbgen (e): (b) with a fleet per lane (the stage-by-stage step of before)"}
 SYSTEMS = ("BandGeneral", "BandSPD")
 
 
@@ -412,21 +454,34 @@ def detail_table(runs: dict) -> None:
     """Where vbgen's and OpenSees's time goes (medians over the rounds)."""
     med = statistics.median
     print("\n| run | set-up / build (s) | loop (s) | compiled steps | overlapped steps | blocks (s) "
-          "| rhs (s) | solve (s) | update (s) | record (s) | these five per step (ms) |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+          "| rhs (s) | solve (s) | update (s) | record (s) | these five per step (ms) "
+          "| a step (ms) | a step / the deck alone's |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    alone = med(step_time(x) for x in runs["d"]) if runs.get("d") else None
     for name, results in runs.items():
         if name in SYSTEMS:
             print(f"| {label(name, results)} ({results[0]['neq']} equations, load patterns: "
                   f"{results[0]['patterns']}) | {med(x['build'] for x in results):.2f} | "
-                  f"{med(x['analyze'] for x in results):.3f} | | | | | | | | |")
+                  f"{med(x['analyze'] for x in results):.3f} | | | | | | | | | | |")
             continue
         t = [x["timers"] for x in results]
         keys = ("blocks", "rhs", "solve", "update", "record")
         cells = " | ".join(f"{med(x[k] for x in t):.3f}" for k in keys)
         # the steps' own work, without the loop's set-up (the factorisation, the first state)
         cells += f" | {med(sum(x[k] for k in keys) for x in t) / results[0]['steps'] * 1e3:.3f}"
-        print(f"| {label(name, results)} | {med(x['scenario'] + x['setup'] for x in t):.2f} | "
+        step = med(step_time(x) for x in results)
+        cells += f" | {step * 1e3:.3f} | " + (f"{step / alone:.2f}" if alone else "")
+        print(f"| {label(name, results)} | {med(x.get('scenario', 0.0) + x.get('setup', 0.0) for x in t):.2f} | "
               f"{med(x['loop'] for x in t):.3f} | {t[-1]['compiled_steps']} | {t[-1]['overlapped_steps']} | {cells} |")
+
+
+def step_time(result: dict) -> float:
+    """A step of a vbgen run (s): the time loop without the solver's set-up (the bridge's
+    factorisation and the precomputed deck responses, made once per run), over the steps."""
+    t = result["timers"]
+    solver = t.get("solver", {})
+    setup = solver.get("factor", 0.0) + solver.get("precompute", 0.0)
+    return (t["loop"] - setup) / result["steps"]
 
 
 def deflection_table(runs: dict) -> None:

@@ -165,3 +165,39 @@ def test_vehicles_on_two_lanes_take_the_compiled_step(method, monkeypatch):
     assert log_m.timers["compiled_steps"] == n and log_l.timers["compiled_steps"] == 0
     _close(U_merged, U_lanes, 1e-11)
     _close(U_merged, U_ref)
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 2), st.floats(-60.0, 8.0), st.floats(8.0, 25.0)),
+                min_size=1, max_size=5),
+       st.sampled_from(["wilson", "newmark"]), st.booleans())
+def test_random_streams_are_the_run_that_keeps_every_vehicle(spec, method, compiled):
+    """Any stream (vehicle kinds, places on or before the approach, speeds, either integrator,
+    either path): on a smooth road, the bridge's response equals the ordinary run whose lane
+    has an approach long enough to hold every vehicle from t = 0, to 1e-8."""
+    shift = 70.0
+    kinds = [k for k, _, _ in spec]
+    starts = [s for _, s, _ in spec]
+    speeds = [u for _, _, u in spec]
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    long_lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0 + shift, exit=EXIT + 60.0)
+
+    def vehicles(on, offset):
+        makers = [lambda: two_axle(6000.0, 9000.0, 4e5, 5e5, 8e3, 9e3, 1.6, 2.4, mc=40.0),
+                  lambda: quarter_car(900.0, 80.0, 6e4, 2e3, 5e5, 300.0),
+                  lambda: sprung_mass(1500.0, 3e5, 1e3)]
+        return [Vehicle(f"v{i}", makers[k](), on, _Flat(), start=s + offset,
+                        speed=SpeedLaw.constant(u))
+                for i, (k, s, u) in enumerate(zip(kinds, starts, speeds))]
+
+    n = 500
+    U_ref = _ordinary(long_lane, vehicles(long_lane, shift), n, method=method)
+    U, log, members, _ = _stream(lane, vehicles(lane, 0.0), n, method=method,
+                                 compiled=compiled)
+    if np.max(np.abs(U_ref)) == 0.0:         # nobody reached the deck in the run
+        assert np.max(np.abs(U)) == 0.0
+        return
+    _close(U, U_ref)

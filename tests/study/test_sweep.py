@@ -584,3 +584,32 @@ def test_a_run_that_does_not_say_complete_is_not_reported_complete(tmp_path, cli
     assert not report.ok and len(report.incomplete) == 1
     (rec,) = report.incomplete
     assert rec["inputs"]["seed"] == 2 and "does not say complete: true" in rec["error"]
+
+
+def test_a_sweep_over_traffic_seeds_keeps_each_realised_stream(tmp_path, client):
+    """traffic.seed is an axis like any field; each run's folder holds its realised stream
+    (traffic.csv, replayable), the one a direct run of that seed writes."""
+    from vbgen import simulate
+    bridge = Path(__file__).resolve().parents[2] / "examples" / "cable_stayed_small" / "bridge.yaml"
+    scenario = {
+        "bridge": str(bridge), "integrator": {"method": "wilson", "dt": 0.01},
+        "end": {"time": 8.0}, "outputs": {"bridge": [{"name": "mid", "node": 25, "dof": "uz"}]},
+        "traffic": {"seed": 1, "duration": 5.0,
+                    "mix": [{"name": "truck", "module": "vbgen_generated.two_axle_truck",
+                             "share": 1.0}],
+                    "lanes": [{"lane": "east", "speed_kmh": 70,
+                               "headway": {"distribution": "uniform", "min": 1.5, "max": 3.0}},
+                              {"lane": "west", "speed_kmh": 60,
+                               "headway": {"distribution": "uniform", "min": 1.5, "max": 3.0}}]}}
+    path = tmp_path / "sweep.yaml"
+    path.write_text(json.dumps({"scenario": scenario, "axes": {"traffic.seed": [1, 2]}}))
+    out = tmp_path / "out"
+    report = sw.run_sweep(path, out, client=client, progress=False)
+    assert report.ok and report.ran == 2
+    table = pd.read_csv(out / sw.TABLE_NAME)
+    for seed, rid in zip(table["traffic.seed"], table["run_id"]):
+        direct = simulate({**scenario, "traffic": {**scenario["traffic"], "seed": int(seed)}},
+                          progress=False)
+        assert (out / "runs" / rid / "traffic.csv").read_text() == direct.files["traffic.csv"]
+    texts = {(out / "runs" / rid / "traffic.csv").read_text() for rid in table["run_id"]}
+    assert len(texts) == 2

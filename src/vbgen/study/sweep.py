@@ -876,8 +876,11 @@ def execute_run(run_fn: RunFn, scenario: dict, base_dir: str,
     netcdf = netcdf_format = None
     if dataset is not None:
         netcdf, netcdf_format = dataset_bytes(dataset)
+    # a traffic run's further files (its realised stream, replayable; docs/traffic.md)
+    files = {str(k): str(v) for k, v in (getattr(results, "files", None) or {}).items()}
     return {"summary": summary, "netcdf": netcdf, "contacts": contacts, "comfort": comfort,
-            "elapsed_s": elapsed, "warnings": messages, "netcdf_format": netcdf_format}
+            "elapsed_s": elapsed, "warnings": messages, "netcdf_format": netcdf_format,
+            "files": files}
 
 
 def _label_run(run_fn: RunFn, summary: dict, dataset: Any, run_info: dict) -> Any:
@@ -972,6 +975,11 @@ def _store_run(outdir: Path, run: RunSpec, payload: dict) -> dict:
         return _write_run_files(folder, run, payload)
 
 
+#: The files of a run's folder that the sweep itself writes (a run's own files may not
+#: take their names).
+_RUN_FILES = {"response.nc", "summary.json", "scenario.json", "run.json"}
+
+
 def _write_run_files(folder: Path, run: RunSpec, payload: dict) -> dict:
     from .provenance import copy_inputs
 
@@ -979,6 +987,10 @@ def _write_run_files(folder: Path, run: RunSpec, payload: dict) -> dict:
     copy_inputs(summary.get("provenance"), folder)   # inputs/: what `vbgen rerun` runs again
     if payload.get("netcdf") is not None:
         write_atomic(folder / "response.nc", payload["netcdf"])
+    for name, text in (payload.get("files") or {}).items():
+        # plain file names only (a run function of the user's could return anything)
+        if re.fullmatch(r"[A-Za-z0-9_][A-Za-z0-9_.\-]{0,63}", name) and name not in _RUN_FILES:
+            write_atomic(folder / name, text)
     _write_json(folder / "summary.json", summary)
     # complete only when the run says so: a summary without "complete": true (a run function
     # of the user's that does not say) is never reported as a complete run
