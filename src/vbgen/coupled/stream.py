@@ -240,7 +240,9 @@ def _add(log: StreamLog, part, a: int) -> None:
     if not part.complete:
         log.complete, log.stop_reason = False, part.stop_reason
     for key, value in part.timers.items():
-        if isinstance(value, dict):
+        if key == "solver":     # the one solver's own timers: already summed over the stretches
+            log.timers[key] = dict(value)
+        elif isinstance(value, dict):
             into = log.timers.setdefault(key, {})
             for k2, v2 in value.items():
                 into[k2] = into.get(k2, 0) + v2
