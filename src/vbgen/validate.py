@@ -26,7 +26,8 @@ from typing import Any, Iterable
 from .errors import Problem
 from .yamlio import Node
 
-__all__ = ["unknown_keys", "number", "vector", "boolean", "is_number", "label"]
+__all__ = ["unknown_keys", "number", "vector", "boolean", "is_number", "label",
+           "travel_direction"]
 
 #: A name in the results: letters, digits, ``_``, ``-`` and ``+`` (``.`` and ``/`` join the
 #: parts of a summary key, e.g. ``mid.acceleration`` or ``truck1/wheel``).
@@ -133,3 +134,19 @@ def label(node: Node | None, key: str, default: str, problems: list[Problem]) ->
             "of summary.json)", key=key))
         return default
     return v
+
+
+def travel_direction(node: Node, problems: list[Problem]) -> int:
+    """``direction`` of a mapping (a scenario vehicle, a traffic lane): +1 ``forward`` along
+    the lane's s (the default) or −1 ``reverse``; anything else a problem at the key."""
+    dnode = node.get("direction")
+    if dnode is None:
+        return 1
+    value = None if isinstance(dnode.value, bool) else dnode.value   # True == 1 in Python
+    if value in ("forward", 1, "+1"):
+        return 1
+    if value in ("reverse", -1, "-1"):
+        return -1
+    problems.append(dnode.problem(f"direction must be forward or reverse, got {dnode.value!r}",
+                                  "write direction: forward (along the lane) or reverse"))
+    return 1

@@ -558,3 +558,29 @@ def _name_clash(name: str, file: Path) -> str | None:
     if spec is not None and (origin is None or Path(origin).resolve() != file):
         return f"the name {name!r} is taken by another importable module ({origin or 'built in'})"
     return None
+
+
+def entry_module(item: Node, base: Path, problems: list[Problem], required_fix: str):
+    """The vehicle module of a ``vehicle:`` / ``module:`` entry (a scenario vehicle, a traffic
+    mix type): the module ``vehicle`` is compiled into (the cache), or the generated ``module``
+    (checked against the file when both are given); None after a problem (appended). Neither
+    key: a problem with ``required_fix``."""
+    from ..errors import InputError
+    mnode, ynode = item.get("module"), item.get("vehicle")
+    if mnode is None and ynode is None:
+        problems.append(item.problem("no vehicle given", required_fix))
+        return None
+    module = None
+    if ynode is not None:
+        ypath = base / str(ynode.value)
+        if not ypath.is_file():
+            problems.append(ynode.problem(f"vehicle file {ynode.value!r} not found (looked in {base})",
+                                          "check the path; it is relative to the scenario file"))
+        elif mnode is None:
+            try:
+                module = compiled_module(ypath, ynode, problems)
+            except InputError as exc:
+                problems.extend(exc.problems)
+    if mnode is not None:
+        module = _imported_module(mnode, ynode, base, problems)
+    return module

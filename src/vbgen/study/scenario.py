@@ -25,12 +25,13 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError, Problem
-from ..validate import boolean, is_number, label, number, unknown_keys, vector
+from ..validate import boolean, is_number, label, number, travel_direction, unknown_keys, vector
 from ..yamlio import Node, load_yaml
 from ..coupled.coupling import SpeedLaw, Vehicle
 # the vehicle modules a scenario may load, and the cache (moved there; imported here for the
 # functions below and for callers of the old names)
-from .modules import _cache_root, _imported_module, _selfcheck_cached, compiled_module  # noqa: F401
+from .modules import (_cache_root, _imported_module, _selfcheck_cached, compiled_module,  # noqa: F401
+                      entry_module)
 from .comfort import comfort_section, resolve_comfort
 
 TOP_KEYS = {"description", "bridge", "damping", "vehicles", "roughness", "integrator", "solver",
@@ -888,7 +889,7 @@ def _parse_vehicle(item: Node, k: int, base: Path, lanes: dict, have_bridge: boo
                                      "along the lane at t = 0, m>"))
     offset = number(item, "offset", problems, default=0.0)
     speed = _vehicle_speed(item, problems)
-    direction = _vehicle_direction(item, problems)
+    direction = travel_direction(item, problems)
     params = _vehicle_parameters(item, module, problems)
     if len(problems) == n0 and module is not None and len(module.PARAM_DEFAULTS):
         problems.extend(_physical_problems(item, base, module, params, name))
@@ -903,32 +904,19 @@ def _vehicle_module(item: Node, base: Path, problems):
     """The vehicle of an entry: a moving force (``force``), the module compiled from its
     ``vehicle`` file, or its generated ``module`` (checked against the file when both are
     given); None after a problem."""
-    module = None
     mnode, ynode = item.get("module"), item.get("vehicle")
     if item.has("force"):  # a moving constant force (N, pressing down), e.g. Frýba's problem
         force = number(item, "force", problems)
         if mnode is not None or ynode is not None:
             problems.append(item.problem("'force' with 'vehicle' or 'module'",
                                          "give either a moving force or a vehicle", key="force"))
-        elif force is not None:
+            return entry_module(item, base, problems, "")
+        if force is not None:
             from ..coupled.coupling import MatrixVehicle
-            module = MatrixVehicle.moving_force(force)
-    elif mnode is None and ynode is None:
-        problems.append(item.problem("no vehicle given", "add vehicle: path/to/vehicle.yaml, "
-                                     "module: vbgen_generated.<name> or force: <N>"))
-    if ynode is not None:
-        ypath = base / str(ynode.value)
-        if not ypath.is_file():
-            problems.append(ynode.problem(f"vehicle file {ynode.value!r} not found (looked in {base})",
-                                          "check the path; it is relative to the scenario file"))
-        elif mnode is None:
-            try:
-                module = compiled_module(ypath, ynode, problems)
-            except InputError as exc:
-                problems.extend(exc.problems)
-    if mnode is not None:
-        module = _imported_module(mnode, ynode, base, problems)
-    return module
+            return MatrixVehicle.moving_force(force)
+        return None
+    return entry_module(item, base, problems, "add vehicle: path/to/vehicle.yaml, "
+                        "module: vbgen_generated.<name> or force: <N>")
 
 
 def _physical_problems(item: Node, base: Path, module, params: dict, name: str) -> list:
@@ -981,23 +969,6 @@ def _vehicle_speed(item: Node, problems) -> SpeedLaw | None:
         problems.append((anode or item).problem(str(exc), "the speed must stay ≥ 0: shorten the "
                                                 "braking segment or lower |a|"))
         return None
-
-
-def _vehicle_direction(item: Node, problems) -> int:
-    """``direction``: +1 along the lane (forward, the default) or −1 (reverse)."""
-    dnode = item.get("direction")
-    if dnode is None:
-        return 1
-    value = dnode.value
-    if isinstance(value, bool):        # True == 1 in Python: a flag is no direction
-        value = None
-    if value in ("forward", 1, "+1"):
-        return 1
-    if value in ("reverse", -1, "-1"):
-        return -1
-    problems.append(dnode.problem(f"direction must be forward or reverse, got {dnode.value!r}",
-                                  "write direction: forward (along the lane) or reverse"))
-    return 1
 
 
 def _vehicle_parameters(item: Node, module, problems) -> dict[str, float]:

@@ -34,7 +34,7 @@ import numpy as np
 from .. import limits
 from ..atomic import write_atomic
 from ..errors import InputError, Problem, suggest
-from ..validate import is_number, label, number, unknown_keys
+from ..validate import is_number, label, number, travel_direction, unknown_keys
 from ..yamlio import Node
 
 TRAFFIC_KEYS = {"seed", "duration", "vehicles", "mix", "lanes", "replay"}
@@ -336,31 +336,11 @@ def _parse_mix_entry(item: Node, base: Path, replay: bool, problems):
 
 
 def _mix_module(item: Node, base: Path, problems):
-    """The generated vehicle module of a mix entry: compiled from its ``vehicle`` file, or the
-    ``module`` named (checked against the file when both are given), as for a scenario
-    vehicle. vbgen.study.modules does the work; scenario._vehicle_module is not imported,
-    as scenario imports this module (vbgen's layout allows no import cycle)."""
-    from .modules import _imported_module, compiled_module
-    mnode, ynode = item.get("module"), item.get("vehicle")
-    if mnode is None and ynode is None:
-        problems.append(item.problem("no vehicle given", "add vehicle: path/to/vehicle.yaml "
-                                     "or module: vbgen_generated.<name>"))
-        return None
-    module = None
-    if ynode is not None:
-        ypath = base / str(ynode.value)
-        if not ypath.is_file():
-            problems.append(ynode.problem(f"vehicle file {ynode.value!r} not found (looked in "
-                                          f"{base})", "check the path; it is relative to the "
-                                          "scenario file"))
-        elif mnode is None:
-            try:
-                module = compiled_module(ypath, ynode, problems)
-            except InputError as exc:
-                problems.extend(exc.problems)
-    if mnode is not None:
-        module = _imported_module(mnode, ynode, base, problems)
-    return module
+    """The generated vehicle module of a mix entry, as for a scenario vehicle
+    (:func:`vbgen.study.modules.entry_module`; a moving force is no traffic type)."""
+    from .modules import entry_module
+    return entry_module(item, base, problems, "add vehicle: path/to/vehicle.yaml or module: "
+                        "vbgen_generated.<name>")
 
 
 def _mix_parameters(item: Node, module, problems) -> dict[str, Distribution]:
@@ -424,7 +404,7 @@ def _parse_lane_entry(item: Node, shares: dict, names: list, lanes: dict, have_b
     n0 = len(problems)
     unknown_keys(item, LANE_KEYS, problems, "a traffic lane")
     name = _lane_name(item, lanes, have_bridge, problems)
-    direction = _direction(item, problems)
+    direction = travel_direction(item, problems)
     offset = number(item, "offset", problems, default=0.0, unit="m")
     min_gap = number(item, "min_gap", problems, nonneg=True, default=DEFAULT_MIN_GAP, unit="m")
     lane_shares = _lane_shares(item, shares, names, problems)
@@ -461,22 +441,6 @@ def _lane_name(item: Node, lanes: dict, have_bridge: bool, problems) -> str | No
                                       f"{', '.join(lanes) or '(the bridge has no lanes:)'}"))
         return None
     return name
-
-
-def _direction(item: Node, problems) -> int:
-    """``direction``: +1 forward (along the lane's s, the default) or −1 reverse, as a
-    scenario vehicle's (the vehicles enter at s = 0, or at the lane's end)."""
-    dnode = item.get("direction")
-    if dnode is None:
-        return 1
-    value = None if isinstance(dnode.value, bool) else dnode.value   # True == 1 in Python
-    if value in ("forward", 1, "+1"):
-        return 1
-    if value in ("reverse", -1, "-1"):
-        return -1
-    problems.append(dnode.problem(f"direction must be forward or reverse, got {dnode.value!r}",
-                                  "write direction: forward (along the lane) or reverse"))
-    return 1
 
 
 def _lane_shares(item: Node, shares: dict, names: list, problems) -> dict | None:
