@@ -8,6 +8,7 @@ matrices) and for what a bad scenario must report.
 import json
 import shutil
 import warnings
+import math
 from pathlib import Path
 
 import numpy as np
@@ -207,6 +208,31 @@ def test_speed_law_and_reverse_direction_in_scenario():
     a = fwd.summary["outputs"]["midspan"]["max_abs"]
     b = rev.summary["outputs"]["midspan"]["max_abs"]
     assert b == pytest.approx(a, rel=1e-6)
+
+
+def test_the_default_end_waits_for_the_last_axle_in_either_direction():
+    """end: {last_axle_past_bridge_end, tail} (docs/scenario-format.md): the run ends when the
+    vehicle's rearmost contact is that far past the deck, forward or reverse; the end time
+    written here from the two-axle truck's own contact positions and the lane's deck ends."""
+    from vbgen.study.scenario import load_scenario
+    import vbgen_generated.two_axle_truck as mod
+    cx, _ = mod.contact_positions(np.array(mod.PARAM_DEFAULTS, float))
+    bridge = str(Path(__file__).resolve().parents[2] / "examples" / "cable_stayed_small"
+                 / "bridge.yaml")
+    u, past, tail = 20.0, 5.0, 0.5
+    for direction, start in (("forward", 60.0), ("reverse", 380.0)):
+        sc = load_scenario({"bridge": bridge, "static_run": False,
+                            "vehicles": [{"module": "vbgen_generated.two_axle_truck",
+                                          "lane": "east", "start": start, "speed": u,
+                                          "direction": direction}],
+                            "integrator": {"method": "wilson", "dt": 0.01},
+                            "end": {"last_axle_past_bridge_end": past, "tail": tail}})
+        lane = sc.lanes["east"]
+        if direction == "forward":      # rearmost contact at s = start + d + min(cx)
+            d = lane.bridge_end + past - (start + cx.min())
+        else:                           # rearmost contact at s = start − d − min(cx)
+            d = start - cx.min() - (lane.bridge_start - past)
+        assert sc.n_steps == math.ceil((d / u + tail) / 0.01 - 1e-9)
 
 
 def test_on_demand_module_that_fails_its_selfcheck_is_a_compiler_error(tmp_path, monkeypatch):

@@ -26,11 +26,11 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .coupling import CoupledSystem, Vehicle, _lane_dofs, divergence_limits, run
+from .coupling import CoupledSystem, RunLog, Vehicle, _lane_dofs, divergence_limits, run
 from ..solve.integrators import State
 
 
@@ -47,18 +47,11 @@ class StreamMember:
 
 
 @dataclass
-class StreamLog:
-    """What happened in a stream run: the :class:`~vbgen.coupled.coupling.RunLog` fields of
-    the whole run, and how it was cut (``stretches``: the number of runs between changes of
-    the vehicle set; ``most_vehicles``: the most vehicles in the run at once)."""
+class StreamLog(RunLog):
+    """A :class:`~vbgen.coupled.coupling.RunLog` of the whole stream, and how it was cut
+    (``stretches``: the runs between changes of the vehicle set; ``most_vehicles``: the most
+    vehicles in the run at once)."""
 
-    complete: bool = True
-    stop_reason: str = ""
-    steps_done: int = 0
-    lift_off: list = field(default_factory=list)
-    timers: dict = field(default_factory=dict)
-    contact: dict = field(default_factory=dict)
-    state: object = None
     stretches: int = 0
     most_vehicles: int = 0
 

@@ -247,11 +247,10 @@ def _run_length(vehicles: list, traffic, roughness, bridge, bridge_modes: int, e
     moving = vehicles if traffic is None else traffic.vehicles
     freqs, bridge_f = _frequencies(moving, bridge, bridge_modes)
     _check_damping(bridge, bridge_f, root)
-    if traffic is None:
-        t_end = _end_time(end, vehicles, root)
-    else:        # a stream's vehicles: one highest frequency per type, no end of their own
-        from .traffic_run import stream_end_time, stream_frequencies
-        freqs, t_end = stream_frequencies(moving), stream_end_time(moving, end)
+    t_end = _end_time(end, moving, root)
+    if traffic is not None:        # a stream's vehicles: the highest frequency of each type
+        from .traffic_run import type_frequencies
+        freqs = type_frequencies(traffic, freqs)
     if dt is not None:        # a dt of 1e-300 is refused before an integrator is made of it
         _check_steps(t_end, dt, vehicles, root, inode)
     integ, chk, dt = _time_step(freqs, bridge_f, method, iparams, dt, inode, root, warnings)
@@ -764,8 +763,8 @@ def _end_time(end: dict, vehicles: list, root: Node) -> float:
         lo, hi = veh.travel_bounds()
         if veh.direction > 0:
             dist = lane.bridge_end + past - (veh.start + lo)
-        else:
-            dist = (veh.start - hi) - (lane.bridge_start - past)
+        else:            # the rearmost contact (at s = start − d − lo) is the last off
+            dist = (veh.start - lo) - (lane.bridge_start - past)
         t_leave = veh.speed.time_to(max(dist, 0.0))
         if not math.isfinite(t_leave):
             raise InputError(root.problem(f"vehicle {veh.name!r} never leaves the bridge "

@@ -10,7 +10,6 @@ of every step, and each vehicle's contact-force extremes. docs/traffic.md.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -57,7 +56,9 @@ def unsupported_problems(root, problems: list) -> None:
                 problems.append(onode.problem(f"outputs.{key} is not available with "
                                               "'traffic'", fix, key=key))
     cnode = root.get("contact")
-    if cnode is not None and "unilateral" in str(cnode.value):
+    model = cnode.value.get("model") if cnode is not None and cnode.is_map() else (
+        cnode.value if cnode is not None else None)
+    if model == "unilateral":
         problems.append(root.problem("contact: unilateral is not available with 'traffic' "
                                      "(a stream runs the linear contact model)",
                                      "use contact: linear, or run the vehicles as a scenario's "
@@ -84,36 +85,14 @@ def stream_vehicles(rows, spec, lanes: dict, roughness) -> list[Vehicle]:
     return out
 
 
-def stream_frequencies(vehicles) -> dict:
-    """The highest natural frequency (Hz) of each vehicle type of the stream on rigid ground
-    (the highest over the type's realised parameters), for the time step."""
-    import scipy.linalg
+def type_frequencies(traffic: TrafficRun, freqs: dict) -> dict:
+    """The highest natural frequency (Hz) on rigid ground of each vehicle type of the stream,
+    over its realised vehicles (``freqs``: per vehicle name, as the scenario computes them)."""
     out: dict = {}
-    seen: dict = {}
-    for veh in vehicles:
-        if not veh.nv:
-            continue
-        key = (veh.name.rstrip("0123456789"), veh.p.tobytes())
-        if key not in seen:
-            w2 = scipy.linalg.eigh(veh.Kv, veh.Mv, eigvals_only=True)
-            seen[key] = float(np.sqrt(max(w2.max(), 0.0)) / (2 * math.pi))
-        out[key[0]] = max(out.get(key[0], 0.0), seen[key])
+    for row, veh in zip(traffic.rows, traffic.vehicles):
+        if veh.name in freqs:
+            out[row.type] = max(out.get(row.type, 0.0), freqs[veh.name])
     return out
-
-
-def stream_end_time(vehicles, end: dict) -> float:
-    """``end.time``, else the time the last vehicle's last contact is
-    ``last_axle_past_bridge_end`` metres past the deck, plus ``tail`` seconds."""
-    if "time" in end:
-        return end["time"]
-    past = end.get("last_axle_past_bridge_end", 0.0)
-    t_end = 0.0
-    for veh in vehicles:
-        lane, lo = veh.lane, float(np.min(veh.cx))
-        dist = (lane.bridge_end + past - (veh.start + lo) if veh.direction > 0
-                else (veh.start - lo) - (lane.bridge_start - past))
-        t_end = max(t_end, dist / veh.speed.at(0.0)[1])
-    return t_end + end.get("tail", 0.0)
 
 
 def plan(traffic: TrafficRun, dt: float, n_steps: int, node) -> None:
