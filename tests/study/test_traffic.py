@@ -83,6 +83,19 @@ def realised(folder: Path, block, lanes) -> tuple[tr.TrafficSpec, list]:
     return spec, rows
 
 
+def realised_or_none(folder: Path, block, lanes) -> list:
+    """The rows of ``block``, or [] when no vehicle enters in its duration (the one problem a
+    valid block may give: another seed or fewer lanes can leave a short duration empty)."""
+    spec, problems = parse(folder, block, lanes)
+    assert not problems, "\n".join(map(str, problems))
+    rows = tr.realise(spec, lanes, problems)
+    if not rows:
+        assert [p.key for p in problems] == ["traffic.duration"], messages(problems)
+        return []
+    assert not problems, "\n".join(map(str, problems))
+    return rows
+
+
 def messages(problems) -> list[str]:
     return [str(p) for p in problems]
 
@@ -297,7 +310,7 @@ def test_random_blocks_keep_the_rules(block, work, lanes):
 def check_determinism(work, block, lanes, rows) -> None:
     assert tr.realise(parse(work, block, lanes)[0], lanes, []) == rows
     other = dict(block, seed=block["seed"] + 1)
-    rows2 = realised(work, other, lanes)[1]
+    rows2 = realised_or_none(work, other, lanes)
     random_lanes = {e["lane"] for e in block["lanes"]
                     if isinstance(e["headway"], dict) and e["headway"].get("sd") != 0}
     if any(r.lane in random_lanes for r in rows):
@@ -310,12 +323,12 @@ def check_lane_added(work, block, lanes, rows) -> None:
     entries = block["lanes"]
     if len(entries) == 2:
         fewer, more = dict(block, lanes=entries[:1]), block
-        rows_fewer, rows_more = realised(work, fewer, lanes)[1], rows
+        rows_fewer, rows_more = realised_or_none(work, fewer, lanes), rows
     else:
         spare = "lane2" if entries[0]["lane"] == "lane1" else "lane1"
         added = dict(entries[0], lane=spare, direction="forward", headway=3.0)
         fewer, more = block, dict(block, lanes=entries + [added])
-        rows_fewer, rows_more = rows, realised(work, more, lanes)[1]
+        rows_fewer, rows_more = rows, realised_or_none(work, more, lanes)
     name = entries[0]["lane"]
     a = [row_tuple(r) for r in rows_fewer if r.lane == name]
     b = [row_tuple(r) for r in rows_more if r.lane == name]
