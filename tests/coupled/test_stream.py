@@ -167,7 +167,7 @@ def test_vehicles_on_two_lanes_take_the_compiled_step(method, monkeypatch):
     _close(U_merged, U_ref)
 
 
-from hypothesis import given, settings, strategies as st  # noqa: E402
+from hypothesis import assume, given, settings, strategies as st  # noqa: E402
 
 
 @settings(max_examples=12, deadline=None)
@@ -194,6 +194,13 @@ def test_random_streams_are_the_run_that_keeps_every_vehicle(spec, method, compi
                 for i, (k, s, u) in enumerate(zip(kinds, starts, speeds))]
 
     n = 500
+    # a contact on a deck end at a step time (within round-off) is on the deck in one frame
+    # and off it in the other (s = start + d differs by round-off with the shift), and the
+    # shape values jump there (eqs. 29-31): such a coincidence is no test of the stream
+    for veh in vehicles(lane, 0.0):
+        s = veh.start + veh.speed.at(0.0)[1] * DT * np.arange(n + 2)[:, None] + veh.cx[None, :]
+        assume(np.min(np.abs(s - lane.bridge_start)) > 1e-6)
+        assume(np.min(np.abs(s - lane.bridge_end)) > 1e-6)
     U_ref = _ordinary(long_lane, vehicles(long_lane, shift), n, method=method)
     U, log, members, _ = _stream(lane, vehicles(lane, 0.0), n, method=method,
                                  compiled=compiled)
