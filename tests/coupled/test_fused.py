@@ -92,16 +92,18 @@ def test_compiled_step_equals_the_stage_by_stage_path(method, step_mode):
 
 
 def test_compiled_step_agrees_with_the_reference_solver_and_extends_G(step_mode):
-    """With no memory for a precomputed G, each newly touched DOF makes the compiled step hand
-    the step to the packed path (which extends G): the run must still agree with the
-    reference solver, as the issue requires of (a) and (b) (1e-8 relative)."""
+    """With no memory for a precomputed G, G covers a window that moves with the vehicle: a
+    contact reaching a DOF outside it makes the compiled step hand the step to the packed path
+    (which moves the window): the run must still agree with the reference solver, as the
+    issue requires of (a) and (b) (1e-8 relative)."""
     n = 500
-    solver = FastSolver(memory_limit=0)
+    solver = FastSolver(memory_limit=0, window_hops=2)
     log, U, F, _ = _run(solver, n)
     extended = n - log.timers["compiled_steps"]
     assert 0 < extended < n
     _check_overlapped(log, step_mode, n)
-    assert len(solver.D) > 0
+    assert solver.windowed and log.timers["solver"]["window_moves"] == extended
+    assert 0 < len(solver.D) < solver.n
     _, Ur, Fr, _ = _run(make_solver("reference"), n)
     assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
     assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()

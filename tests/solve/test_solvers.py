@@ -7,6 +7,8 @@ Reference for (b) and (c): solver (a), which assembles and factorises the whole 
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vbgen.solve.solvers import (CouplingBlock, FastSolver, ModalSolver, ReferenceSolver,
                                    lowest_modes, make_solver)
@@ -108,23 +110,93 @@ def test_fast_matches_reference(seed, mode):
         assert fast.timers.second_solves == 0
 
 
-def test_fast_memory_fallback_matches():
-    """With no memory for all of G = (A_b⁻¹)_DD the fast solver builds G only for the DOFs the
-    contacts touch; same answer."""
+def banded_bridge(rng, n, half_band, symmetric=True):
+    """A random banded bridge (a chain of DOFs, as along a deck): SPD stiffness, or with a
+    non-symmetric part; diagonal mass, Rayleigh damping."""
+    diags = [rng.uniform(0.1, 1.0, n - k) * rng.choice([-1.0, 1.0]) for k in range(1, half_band + 1)]
+    R = sp.diags(diags, list(range(1, half_band + 1)), shape=(n, n))
+    K = (R @ R.T + R + R.T + sp.diags(np.full(n, 4.0 * half_band + 1.0))) * 1e6
+    if not symmetric:
+        K = K + sp.diags(diags[0], 1, shape=(n, n)) * 3e5
+    M = sp.diags(rng.uniform(100.0, 200.0, n))
+    C = 0.1 * M + 1e-4 * K
+    return sp.csc_matrix(M), sp.csc_matrix(C), sp.csc_matrix(K)
+
+
+def hop_neighbourhood(A, lane, U, hops):
+    """U and the lane DOFs within ``hops`` edges of U in A's graph restricted to the lane,
+    by powers of the dense adjacency matrix (independent of the solver's search)."""
+    adj = (np.abs(A.toarray()) + np.abs(A.toarray()).T) > 0
+    adj = adj[np.ix_(lane, lane)]
+    reach = np.isin(lane, U)
+    for _ in range(hops):
+        reach = reach | (adj[:, reach].any(axis=1))
+    return np.union1d(lane[reach], U)
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2 ** 31 - 1), hops=st.integers(0, 4), symmetric=st.booleans(),
+       stride=st.integers(1, 3), speed=st.integers(1, 6))
+def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed):
+    """With no memory for the whole G the fast solver keeps G over a window that moves with
+    the contacts: every step must equal a dense solve of the coupled system (1e-8), G must be
+    (A_b⁻¹)_DD (1e-10 of its largest entry), and D must be exactly the window around the
+    DOFs touched when it last moved (an adjacency search written here)."""
+    rng = np.random.default_rng(seed)
+    n = 150
+    M, C, K = banded_bridge(rng, n, int(rng.integers(1, 4)), symmetric)
+    lane = np.arange(0, n, stride)
+    sizes = [int(rng.integers(2, 6)) for _ in range(2)]
+    A_vv = [np.diag(rng.uniform(1e3, 2e3, nv)) + 50.0 * rng.normal(size=(nv, nv))
+            for nv in sizes]
+    fast = FastSolver(memory_limit=0, window_hops=hops)
+    fast.setup(M, C, K, COEFFS, A_vv)
+    fast.prepare(lane)
+    A_b = COEFFS[0] * M + COEFFS[1] * C + K
+    Ainv = np.linalg.inv(A_b.toarray())
+    starts = [int(rng.integers(0, 20)), int(rng.integers(60, 90))]
+    moves = 0
+    for step in range(12):
+        blocks = []
+        for v, nv in enumerate(sizes):
+            first = (starts[v] + speed * step) % (len(lane) - 6)
+            dofs = np.sort(rng.choice(lane[first: first + 6], size=3, replace=False))
+            blocks.append(CouplingBlock(dofs.astype(np.int64), 1e4 * rng.normal(size=(3, 3)),
+                                        1e3 * rng.normal(size=(3, nv)),
+                                        1e3 * rng.normal(size=(nv, 3))))
+        r_b = rng.normal(size=n)
+        r_v = [rng.normal(size=nv) for nv in sizes]
+        xd = dense_solve(M, C, K, A_vv, blocks, r_b, r_v)
+        xb = stack(*fast.solve(blocks, r_b, r_v))
+        assert np.linalg.norm(xb - xd) <= 1e-8 * np.linalg.norm(xd)
+        U = np.unique(np.concatenate([b.dofs for b in blocks]))
+        assert fast.windowed and np.all(fast.pos[U] >= 0)
+        if fast.timers.window_moves > moves:      # it moved in this step: around this U
+            moves = fast.timers.window_moves
+            assert np.array_equal(np.sort(fast.D), hop_neighbourhood(A_b, lane, U, hops))
+        G = Ainv[np.ix_(fast.D, fast.D)]
+        assert np.abs(fast.G - G).max() <= 1e-10 * np.abs(G).max()
+        assert np.array_equal(fast.pos[fast.D], np.arange(len(fast.D)))
+        assert np.count_nonzero(fast.pos >= 0) == len(fast.D)
+    assert moves >= 1
+
+
+def test_whole_G_within_the_memory_limit():
+    """Within ``memory_limit`` the whole G over the lane DOFs is precomputed, exactly."""
     rng = np.random.default_rng(7)
     M, C, K = random_bridge(rng)
     A_vv, blocks, r_v = random_vehicles(rng, M.shape[0])
+    fast = FastSolver()
+    fast.setup(M, C, K, COEFFS, A_vv)
+    lane = np.arange(0, M.shape[0], 2)
+    fast.prepare(lane)
+    assert not fast.windowed and np.array_equal(np.sort(fast.D), lane)
+    A_b = (COEFFS[0] * M + COEFFS[1] * C + K).toarray()
+    G = np.linalg.inv(A_b)[np.ix_(fast.D, fast.D)]
+    assert np.abs(fast.G - G).max() <= 1e-10 * np.abs(G).max()
     r_b = rng.normal(size=M.shape[0])
-    ref, fast = ReferenceSolver(), FastSolver(memory_limit=1000)
-    for s in (ref, fast):
-        s.setup(M, C, K, COEFFS, A_vv)
-    fast.prepare(np.arange(M.shape[0]))
-    xa = stack(*ref.solve(blocks, r_b, r_v))
-    assert len(fast.D) == 0                      # nothing precomputed
-    xb = stack(*fast.solve(blocks, r_b, r_v))
-    touched = np.unique(np.concatenate([b.dofs for b in blocks]))
-    assert np.array_equal(np.sort(fast.D), touched)
-    assert np.linalg.norm(xb - xa) <= 1e-8 * np.linalg.norm(xa)
+    xd = dense_solve(M, C, K, A_vv, blocks, r_b, r_v)
+    assert np.linalg.norm(stack(*fast.solve(blocks, r_b, r_v)) - xd) <= 1e-8 * np.linalg.norm(xd)
 
 
 def test_fast_nonsymmetric_bridge():

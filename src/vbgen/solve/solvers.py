@@ -151,6 +151,7 @@ class Timers:
     partial: float = 0.0
     steps: int = 0
     second_solves: int = 0
+    window_moves: int = 0
 
     def as_dict(self) -> dict:
         """The timers as a plain dict."""
@@ -307,9 +308,18 @@ class ReferenceSolver(LinearSolver):
         return x_b, x_v
 
 
+# The whole G = (A_b⁻¹)_DD over a lane's DOFs D is kept up to this size: it grows with the
+# square of the lane's DOFs (≈ 0.75 GB for a 6.7 km lane of 2 m elements), so beyond it G covers
+# a window of the lane that moves with the vehicles (FastSolver, docs/architecture.md).
+FULL_G_BYTES = 128 << 20
+# How far (in steps of the bridge matrix's graph, i.e. elements along the lane) the window
+# reaches beyond the DOFs the contacts touch: the vehicles move that far before it moves again.
+WINDOW_HOPS = 16
+
+
 def _memory_budget() -> int:
-    """Bytes the precomputed block G = (A_b⁻¹)_DD may take: a quarter of the available memory,
-    at most 2 GiB."""
+    """Bytes the whole precomputed G = (A_b⁻¹)_DD may take: a quarter of the available memory,
+    at most :data:`FULL_G_BYTES`."""
     avail = None
     try:
         with open("/proc/meminfo", encoding="ascii") as fh:
@@ -321,7 +331,7 @@ def _memory_budget() -> int:
         pass
     if avail is None:
         avail = 4 << 30
-    return int(min(avail // 4, 2 << 30))
+    return int(min(avail // 4, FULL_G_BYTES))
 
 
 class FastSolver(LinearSolver):
@@ -336,20 +346,27 @@ class FastSolver(LinearSolver):
     deck, the DOFs under the vehicles and their elimination-tree ancestors).
 
     G = (A_b⁻¹)_DD for the DOFs D a lane can touch is precomputed at ``prepare`` (blocked
-    solves) and extended lazily for any other DOF a contact reaches. ``memory_limit`` (bytes)
-    bounds the precomputed G (default: a quarter of the available memory, at most 2 GiB);
-    beyond it G is built lazily for the DOFs actually touched. ``mode`` = "partial" (default)
-    or "resolve": the correction by a second whole solve (an independent path for tests)."""
+    solves) and extended lazily for any other DOF a contact reaches, while it takes at most
+    ``memory_limit`` bytes (default: :data:`FULL_G_BYTES`, or a quarter of the available memory
+    if less). Beyond that G covers a window instead: the DOFs the contacts touch and the lane
+    DOFs within ``window_hops`` steps of the bridge matrix's graph from them. When a contact
+    reaches a DOF outside it, the window moves (``timers.window_moves``): the entries of the
+    DOFs it keeps are kept, those of the DOFs it leaves are dropped, the new DOFs' columns are
+    solved for. G is then exact for every step as before, and its size is set by the vehicles'
+    spread, not by the lane's length. ``mode`` = "partial" (default) or "resolve": the
+    correction by a second whole solve (an independent path for tests)."""
 
     name = "fast"
 
-    def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256):
+    def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256,
+                 window_hops: int = WINDOW_HOPS):
         super().__init__()
         if mode not in ("partial", "resolve"):
             raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
         self.memory_limit = _memory_budget() if memory_limit is None else int(memory_limit)
         self.mode = mode
         self.block = int(block)
+        self.window_hops = int(window_hops)
 
     def _setup(self) -> None:
         t0 = time.perf_counter()
@@ -362,6 +379,10 @@ class FastSolver(LinearSolver):
         self._reach_key = None                    # U of the last step, with its reach sets
         self._rows = self._cols = None
         self._scratch = np.full(self.n, -1, np.int64)   # DOF → index in U (reset after use)
+        self.windowed = False                     # G over a moving window, not every lane DOF
+        self._graph = None                        # the window's graph (lane DOFs, CSR)
+        self._lane = None                         # its DOFs (None: every DOF of the bridge)
+        self._lane_pos = None                     # global DOF → index in _lane
         self._vehicles_set()
 
     def _vehicles_set(self) -> None:
@@ -380,12 +401,71 @@ class FastSolver(LinearSolver):
         self._ainv_flat[a: int(self._ainv_off[i + 1])] = self.Ainv[i].ravel()
 
     def prepare(self, dofs) -> None:
-        """Precompute G for every DOF a lane can touch (in column blocks), if it fits."""
+        """Precompute G for every DOF a lane can touch (in column blocks), if it fits in
+        ``memory_limit``; otherwise G will cover a window of these DOFs that moves with the
+        vehicles."""
         dofs = np.unique(np.asarray(dofs, np.int64))
         dofs = dofs[(dofs >= 0) & (dofs < self.n)]
         if 8 * (len(self.D) + len(dofs)) ** 2 > self.memory_limit:
-            return  # too many lane DOFs to keep all pairs: G grows with the DOFs touched
+            self._use_window(dofs)
+            return
         self._extend(dofs)
+
+    def _use_window(self, lane) -> None:
+        """From now on G covers a window over ``lane`` (global DOFs; None: every DOF), whose
+        neighbourhoods follow the sparsity graph of A_b restricted to it."""
+        pattern = sp.csr_matrix(self.A_b, copy=True)
+        pattern.data = np.ones_like(pattern.data)
+        pattern = (pattern + pattern.T).tocsr()
+        if lane is not None and len(lane):
+            lane = np.asarray(lane, np.int64)
+            self._lane_pos = np.full(self.n, -1, np.int64)
+            self._lane_pos[lane] = np.arange(len(lane))
+            pattern = pattern[lane][:, lane].tocsr()
+        else:
+            lane = None
+        self.windowed, self._lane, self._graph = True, lane, pattern
+
+    def _window_around(self, U) -> np.ndarray:
+        """U and the lane DOFs within ``window_hops`` steps of U in the window's graph."""
+        U = np.unique(np.asarray(U, np.int64))
+        if self._lane is not None:
+            local = self._lane_pos[U]
+            extra, seeds = U[local < 0], local[local >= 0]
+        else:
+            extra, seeds = np.zeros(0, np.int64), U
+        graph = self._graph
+        inside = np.zeros(graph.shape[0], bool)
+        inside[seeds] = True
+        frontier = seeds
+        for _ in range(self.window_hops):
+            if len(frontier) == 0:
+                break
+            near = graph[frontier].indices
+            frontier = np.unique(near[~inside[near]])
+            inside[frontier] = True
+        found = np.flatnonzero(inside)
+        if self._lane is not None:
+            found = self._lane[found]
+        return np.union1d(found, extra)
+
+    def _cover(self, U) -> None:
+        """Make G cover every DOF of U: add the missing ones (while the whole G fits), or move
+        the window to U's neighbourhood."""
+        missing = U[self.pos[U] < 0]
+        if len(missing) == 0:
+            return
+        if not self.windowed and 8 * (len(self.D) + len(missing)) ** 2 <= self.memory_limit:
+            self._extend(missing)
+            return
+        if not self.windowed:
+            self._use_window(None)
+        t0 = time.perf_counter()
+        window = self._window_around(U)
+        keep = self.D[np.isin(self.D, window)]
+        self._fill(keep, np.setdiff1d(window, keep))
+        self.timers.window_moves += 1
+        self.timers.precompute += time.perf_counter() - t0
 
     def _extend(self, new) -> None:
         """Add DOFs ``new`` to D: columns of A_b⁻¹ (and of A_b⁻ᵀ for the rows of G)."""
@@ -393,14 +473,20 @@ class FastSolver(LinearSolver):
         if len(new) == 0:
             return
         t0 = time.perf_counter()
-        old = self.D
-        D = np.concatenate([old, new])
-        k_old, k_new = len(old), len(new)
-        G = np.zeros((k_old + k_new, k_old + k_new))
-        G[:k_old, :k_old] = self.G
-        if self._symmetric:
+        self._fill(self.D, new)
+        self.timers.precompute += time.perf_counter() - t0
+
+    def _fill(self, keep, new) -> None:
+        """G over D = keep + new (in that order): the entries among ``keep`` (DOFs of the current
+        D) copied, the rest solved for; the DOFs of the current D not kept leave it."""
+        k_old, k_new = len(keep), len(new)
+        D = np.concatenate([keep, new]).astype(np.int64)
+        at = self.pos[keep]
+        G = np.empty((k_old + k_new, k_old + k_new), order="F")  # columns contiguous: gathered
+        G[:k_old, :k_old] = self.G[np.ix_(at, at)]              # per contact
+        if k_new and self._symmetric:
             # (A_b⁻¹)[D, new] by partial solves over what D reaches (a fraction of two whole
-            # solves per column); the rows of the old DOFs follow by symmetry
+            # solves per column); the rows of the kept DOFs follow by symmetry
             Gn = self.factor.inverse_block(D, new)
             G[:, k_old:] = Gn
             G[k_old:, :k_old] = Gn[:k_old].T
@@ -412,10 +498,10 @@ class FastSolver(LinearSolver):
                 Zb = self.factor.solve_many(E)               # A_b⁻¹ E: columns of A_b⁻¹
                 G[:, k_old + start: k_old + start + len(cols)] = Zb[D]
                 Wb = self.factor.superlu.solve(E, trans="T")  # rows of A_b⁻¹ from A_b⁻ᵀ
-                G[k_old + start: k_old + start + len(cols), :k_old] = Wb[old].T
-        self.D, self.G = D, np.asfortranarray(G)   # columns contiguous: gathered per contact
-        self.pos[new] = np.arange(k_old, k_old + k_new)
-        self.timers.precompute += time.perf_counter() - t0
+                G[k_old + start: k_old + start + len(cols), :k_old] = Wb[keep].T
+        self.pos[self.D] = -1
+        self.pos[D] = np.arange(len(D))
+        self.D, self.G = D, G
 
     def _reach(self, U):
         """Rows of U and columns of L that the touched DOFs reach (kept while U is unchanged:
@@ -460,8 +546,7 @@ class FastSolver(LinearSolver):
                 Si, BA = self._condense(self.Ainv[i], blk)
                 S[np.ix_(loc, loc)] += Si
                 rhs[blk.dofs] -= BA @ np.asarray(r_v[i], float)  # dofs unique per vehicle
-            if np.any(self.pos[U] < 0):
-                self._extend(U[self.pos[U] < 0])
+            self._cover(U)
         t1 = time.perf_counter()
         c = self.factor.forward(rhs)
         t2 = time.perf_counter()
@@ -538,8 +623,8 @@ class FastSolver(LinearSolver):
                                                self._rv_off, vidx, m_sz, k_sz, dofs, Dflat,
                                                Bflat, Cflat, Lflat, rv, rhs, self._scratch)
         pU = self.pos[U]
-        if pU.min() < 0:                 # a DOF outside the precomputed G: extend it
-            self._extend(U[pU < 0])
+        if pU.min() < 0:                 # a DOF outside the precomputed G: extend or move it
+            self._cover(U)
             pU = self.pos[U]
         t1 = time.perf_counter()
         c = self.factor.forward(rhs)
