@@ -49,8 +49,10 @@ from vbgen.solve.sparse_lu import SparseLU                     # noqa: E402
 
 
 def grillage_yaml(n_girders=5, n_st=334, dx=2.0, span_every=20, spacing=2.5) -> str:
-    """A continuous multi-girder grillage deck: 6 DOFs per node, ≈ 6·n_girders·n_st DOFs."""
+    """A continuous multi-girder grillage deck: 6 DOFs per node, ≈ 6·n_girders·n_st DOFs.
+    Girder g's nodes are numbered g·stride + 1 … g·stride + n_st."""
     L = dx * (n_st - 1)
+    stride = max(10000, 10 ** len(str(n_st)))
     lines = ["name: grillage_10k", "dimension: 3", "mass_matrix: consistent",
              "materials:", "  concrete: {E: 3.5e10, nu: 0.2, density: 2500.0}",
              "sections:",
@@ -60,21 +62,21 @@ def grillage_yaml(n_girders=5, n_st=334, dx=2.0, span_every=20, spacing=2.5) -> 
     y0 = -spacing * (n_girders - 1) / 2
     for g in range(n_girders):
         y = y0 + g * spacing
-        lines.append(f"  - {{id_range: [{g * 10000 + 1}, {g * 10000 + n_st}], from: [0.0, {y}, 0.0], to: [{L}, {y}, 0.0]}}")
+        lines.append(f"  - {{id_range: [{g * stride + 1}, {g * stride + n_st}], from: [0.0, {y}, 0.0], to: [{L}, {y}, 0.0]}}")
     lines.append("elements:")
     for g in range(n_girders):
-        lines.append(f"  - {{id: g{g}, type: beam, chain: [{g * 10000 + 1}, {g * 10000 + n_st}], section: girder, deck: true}}")
+        lines.append(f"  - {{id: g{g}, type: beam, chain: [{g * stride + 1}, {g * stride + n_st}], section: girder, deck: true}}")
     for i in range(1, n_st + 1):
-        ids = ", ".join(str(g * 10000 + i) for g in range(n_girders))
+        ids = ", ".join(str(g * stride + i) for g in range(n_girders))
         lines.append(f"  - {{id: x{i}, type: beam, nodes: [{ids}], section: cross, orientation: [1.0, 0.0, 0.0]}}")
     lines.append("supports:")
     for i in range(1, n_st + 1, span_every):
         for g in range(n_girders):
             fix = "[ux, uy, uz]" if i == 1 else "[uy, uz]"
-            lines.append(f"  - {{node: {g * 10000 + i}, fix: {fix}}}")
+            lines.append(f"  - {{node: {g * stride + i}, fix: {fix}}}")
     mid = n_girders // 2
     lines += ["damping: {frequencies: [1.0, 20.0], ratios: [0.02, 0.02]}", "lanes:",
-              f"  - {{name: lane1, chain: [{mid * 10000 + 1}, {mid * 10000 + n_st}], offset: 1.0, direction: 1, approach: 30.0, exit: 30.0, overhang: 3.0}}"]
+              f"  - {{name: lane1, chain: [{mid * stride + 1}, {mid * stride + n_st}], offset: 1.0, direction: 1, approach: 30.0, exit: 30.0, overhang: 3.0}}"]
     return "\n".join(lines) + "\n"
 
 

@@ -482,7 +482,10 @@ def _girder_data(model, rows: list[int], elements: list[int]) -> _Girder:
     c_idx = np.broadcast_to(full[:, None, :], coef.shape)
     S = sp.csr_matrix((coef.ravel(), (r_idx.ravel(), c_idx.ravel())), shape=(6 * ne, model.T.shape[0]))
     R = (S @ model.T).tocoo()
-    elem, part, col, val = R.row // 6, R.row % 6, R.col, R.data
+    # 64-bit: scipy's 32-bit indices would overflow the (element, column) keys below on a
+    # model of a million free DOFs
+    row, col, val = R.row.astype(np.int64), R.col.astype(np.int64), R.data
+    elem, part = row // 6, row % 6
     # drop free DOFs that do not move the contact vertically (e.g. ux, uy, rz of a level
     # deck): they would only widen every per-step block
     scale = np.zeros(ne)
