@@ -67,8 +67,10 @@ def _stream(lane, vehicles, n, solver="fast", method="wilson", compiled=True):
             U[k] = st.u[: lane.ndof]
         return record
 
+    if isinstance(solver, str):
+        solver = make_solver(solver)
     log = run_stream(lane.M, C, lane.K, members, make_integrator(method, DT),
-                     make_solver(solver), n, recorder=recorder, compiled_step=compiled)
+                     solver, n, recorder=recorder, compiled_step=compiled)
     assert log.complete and log.steps_done == n
     assert not np.isnan(U).any()
     return U, log, members, counts
@@ -119,6 +121,23 @@ def test_the_stream_agrees_with_the_reference_solver(compiled):
     _close(U_fast, U_ref)
     if compiled:
         assert log.timers["compiled_steps"] > 0
+
+
+@pytest.mark.parametrize("compiled", [True, False])
+def test_a_stream_with_G_over_a_moving_window_agrees_with_the_reference_solver(compiled):
+    """No memory for the whole G: it covers a window (one graph step around the contacts) that
+    moves as the vehicles cross, joins and leave; the answer must not change."""
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    road = SinusoidalRoad(0.002, 4.3, phase=0.7)
+    starts, speeds = [2.0, -12.0, -25.0, -41.0], [15.0, 12.0, 16.0, 13.0]
+    n = 900
+    solver = make_solver("fast", memory_limit=0, window_hops=1)
+    U_fast, log, _, _ = _stream(lane, _vehicles(lane, road, starts, speeds), n, solver=solver,
+                                compiled=compiled)
+    U_ref, _, _, _ = _stream(lane, _vehicles(lane, road, starts, speeds), n, solver="reference")
+    _close(U_fast, U_ref)
+    assert solver.windowed and solver.timers.window_moves > 3
+    assert len(solver.D) < lane.ndof
 
 
 def test_a_vehicle_that_would_join_on_the_deck_is_refused():

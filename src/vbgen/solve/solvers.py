@@ -308,10 +308,12 @@ class ReferenceSolver(LinearSolver):
         return x_b, x_v
 
 
-# The whole G = (A_b⁻¹)_DD over a lane's DOFs D is kept up to this size: it grows with the
-# square of the lane's DOFs (≈ 0.75 GB for a 6.7 km lane of 2 m elements), so beyond it G covers
-# a window of the lane that moves with the vehicles (FastSolver, docs/architecture.md).
-FULL_G_BYTES = 128 << 20
+# The whole G = (A_b⁻¹)_DD over the lane DOFs D is kept up to this size (2 896 lane DOFs: the
+# four lanes of the Ting Kau-like model fit). It grows with the square of the lanes' DOFs
+# (0.74 GB for the 9 853 of a 6.7 km grillage lane) and is precomputed before the first step
+# (0.5 s for the 3 828 of a 320 m twin-girder deck), so beyond it G covers a window of the
+# lanes that moves with the vehicles (FastSolver, docs/architecture.md).
+FULL_G_BYTES = 64 << 20
 # How far (in steps of the bridge matrix's graph, i.e. elements along the lane) the window
 # reaches beyond the DOFs the contacts touch: the vehicles move that far before it moves again.
 WINDOW_HOPS = 16
