@@ -50,8 +50,10 @@ def child(stations: int, n_vehicles: int, steps: int, dt: float) -> dict:
     tmp = Path(tempfile.mkdtemp())
     (tmp / "bridge.yaml").write_text(grillage_yaml(n_st=stations))
     length = 2.0 * (stations - 1)
+    # the first truck ends the run 50 m before the deck's end; the others follow 30 m apart
+    first = max(20.0 + 30.0 * n_vehicles, length - 50.0 - 80 / 3.6 * dt * steps)
     trucks = [{"module": "vbgen_generated.tractor_trailer", "name": f"truck{k + 1}",
-               "lane": "lane1", "start": max(20.0, length - 30.0) - 30.0 * k, "speed_kmh": 80}
+               "lane": "lane1", "start": first - 30.0 * k, "speed_kmh": 80}
               for k in range(max(n_vehicles, 1))]
     sc = {"bridge": "bridge.yaml", "vehicles": trucks,
           "integrator": {"method": "wilson", "dt": dt}, "end": {"time": dt * steps},

@@ -255,7 +255,7 @@ def deck_yaml_without_opensees(folder: Path) -> None:
     """The same deck written directly as a bridge YAML (for a machine without openseespy), in
     the form the import writes: one material (E, G), the two sections with OpenSees's torsional
     inertia ρJ/A per length, consistent mass, each element's local y axis."""
-    import yaml
+    from vbgen.bridge.openseespy import bridge_yaml_text
 
     def section(s):
         return {"material": "m1", "A": s["A"], "Iy": s["Iy"], "Iz": s["Iz"], "J": s["J"],
@@ -277,7 +277,7 @@ def deck_yaml_without_opensees(folder: Path) -> None:
     doc = {"name": "deck_8x40", "dimension": 3, "materials": {"m1": {"E": E, "G": G}},
            "sections": {"s1": section(GIRDER), "s2": section(CROSS)}, "nodes": nodes,
            "elements": elements, "supports": supports}
-    text = yaml.safe_dump(doc, default_flow_style=None, sort_keys=False, width=1 << 16)
+    text = bridge_yaml_text(doc)             # one node, element, support per line, as the import
     (folder / "bridge.yaml").write_text(text + lanes_block(), encoding="utf-8")
 
 

@@ -22,6 +22,7 @@ file the caller passes the fixities (and which beams use ``-cMass``).
 from __future__ import annotations
 
 import json
+import math
 import re
 import tempfile
 from dataclasses import dataclass, field
@@ -503,26 +504,92 @@ def _mass_entry(osm: _OsModel, tag: int, m: list[float]) -> dict:
     return {"node": tag, "mass": float(trans[0]), "inertia": [float(v) for v in inertia]}
 
 
-def _build(doc: dict, yaml_path: str | Path | None, source: str) -> BridgeModel:
-    """Dump the document as YAML and build it by the ordinary stages (validation included)."""
+# A string written bare in a flow item: a letter or underscore, then letters, digits or
+# underscores, and none of the words a YAML reader takes for something else
+_BARE = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+_NOT_BARE = {"true", "false", "null", "yes", "no", "on", "off", "y", "n"}
+
+
+def _bare(value) -> bool:
+    """True for a scalar :func:`_flow` writes exactly as YAML reads it back."""
+    if type(value) is bool or type(value) is int:
+        return True
+    if type(value) is float:
+        return math.isfinite(value)
+    if type(value) is str:
+        return bool(_BARE.match(value)) and value.lower() not in _NOT_BARE
+    return False
+
+
+def _flowable(value) -> bool:
+    """A bare scalar, or a list or mapping (bare keys) of flowable values."""
+    if isinstance(value, dict):
+        return all(type(k) is str and _bare(k) and _flowable(v) for k, v in value.items())
+    if isinstance(value, list):
+        return all(_flowable(v) for v in value)
+    return _bare(value)
+
+
+def _one_per_line(value) -> bool:
+    """A list of lists or mappings that :func:`_flow` can write, one item per line."""
+    return (isinstance(value, list) and bool(value)
+            and all(isinstance(v, (list, dict)) and _flowable(v) for v in value))
+
+
+def _flow(value) -> str:
+    """One flow item of :func:`_flowable` values (floats as ``repr``: exact)."""
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{k}: {_flow(v)}" for k, v in value.items()) + "}"
+    if isinstance(value, list):
+        return "[" + ", ".join(_flow(v) for v in value) + "]"
+    if type(value) is bool:
+        return "true" if value else "false"
+    return repr(value) if type(value) is float else str(value)
+
+
+def bridge_yaml_text(doc: dict) -> str:
+    """A bridge document (plain dicts, lists and scalars, in the order of the keys) as bridge
+    YAML: the lists of nodes, elements, supports … one item per line, the form vbgen's reader
+    takes in one fast pass (docs/performance.md, "Reading a big bridge file"; a YAML dumper
+    writes a mapping with a list in it over several lines, which reads 10–60 times slower);
+    everything else, and any list with a string that is not a bare word, by a YAML dumper."""
     import io
 
     from ruamel.yaml import YAML
 
+    yaml = YAML(typ="safe", pure=True)
+    yaml.default_flow_style = None          # short lists and mappings on one line
+    yaml.representer.sort_base_mapping_type_on_output = False
+    block = YAML(typ="safe", pure=True)     # a top-level scalar: "key: value", not "{key: value}"
+    block.default_flow_style = False
+    for dumper in (yaml, block):
+        dumper.width = 1 << 16              # no folding of a long string
+        # non-ASCII escaped: ruamel writes a raw NEL (U+0085) into a quoted string, which a
+        # YAML reader takes for a line break
+        dumper.allow_unicode = False
+    buf = io.StringIO()
+    for key, value in doc.items():
+        if not isinstance(value, (dict, list)):
+            block.dump({key: value}, buf)
+        elif _one_per_line(value):
+            buf.write(f"{key}:\n")
+            buf.writelines(f"- {_flow(item)}\n" for item in value)
+        else:
+            yaml.dump({key: value}, buf)
+    return buf.getvalue()
+
+
+def _build(doc: dict, yaml_path: str | Path | None, source: str) -> BridgeModel:
+    """Dump the document as YAML and build it by the ordinary stages (validation included)."""
     from ..atomic import write_atomic
     from ..yamlio import load_yaml_text
     from .build import build_bridge, load_bridge
     from .spec import parse_spec
 
-    yaml = YAML(typ="safe", pure=True)
-    yaml.default_flow_style = None          # short lists and mappings on one line
-    yaml.representer.sort_base_mapping_type_on_output = False
-    yaml.width = 1 << 16
-    buf = io.StringIO()
-    yaml.dump(doc, buf)
     # the source name goes into a comment: every character that could end it is replaced
     shown = "".join(c if c.isprintable() else "?" for c in Path(source).name)
-    text = f"# bridge model imported by vbgen from an OpenSees model ({shown})\n" + buf.getvalue()
+    text = (f"# bridge model imported by vbgen from an OpenSees model ({shown})\n"
+            + bridge_yaml_text(doc))
     if yaml_path is not None:
         write_atomic(yaml_path, text)
         return load_bridge(yaml_path)
