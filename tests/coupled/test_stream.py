@@ -227,3 +227,96 @@ def test_random_streams_are_the_run_that_keeps_every_vehicle(spec, method, compi
         assert np.max(np.abs(U)) == 0.0
         return
     _close(U, U_ref)
+
+
+class _DeckBumps:
+    """Bumps r(s) = h/2 (1 − cos 2π(s − s0)/λ) on [s0, s0 + n·λ] (the deck), level road
+    elsewhere, with exact r′, r″: a vehicle waiting on the approach stays in static
+    equilibrium, and on the deck a quarter car hops."""
+
+    smooth = False
+
+    def __init__(self, s0, h=0.03, wavelength=2.0, n=12):
+        self.s0, self.h, self.wl, self.n = float(s0), h, wavelength, n
+        self.length = np.inf
+
+    def evaluate(self, s, track=None):
+        s = np.atleast_1d(np.asarray(s, float))
+        x = s - self.s0
+        on = (x >= 0.0) & (x <= self.n * self.wl)
+        k = 2.0 * np.pi / self.wl
+        r = np.where(on, 0.5 * self.h * (1.0 - np.cos(k * x)), 0.0)
+        dr = np.where(on, 0.5 * self.h * k * np.sin(k * x), 0.0)
+        d2r = np.where(on, 0.5 * self.h * k * k * np.cos(k * x), 0.0)
+        return r, dr, d2r
+
+
+def _hoppers(lane, starts, speeds, offset=0.0):
+    """Golden-car quarter cars (one tyre each, no contact mass: unilateral contact applies)
+    over bumps on the deck of ``lane``."""
+    road = _DeckBumps(lane.bridge_start + 4.0)
+    return [Vehicle(f"q{i}", quarter_car(250.0 + 40.0 * i, 37.5, 15825.0, 1500.0, 163250.0, 0.0),
+                    lane, road, start=s + offset, speed=SpeedLaw.constant(u))
+            for i, (s, u) in enumerate(zip(starts, speeds))]
+
+
+def _unilateral_pair(method, compiled, shift, starts, speeds, n):
+    """The stream of quarter cars with contact: unilateral, and the ordinary run that keeps
+    every car from t = 0 on a lane whose approach is ``shift`` longer (the bumps with the deck)."""
+    lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
+    long_lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0 + shift, exit=EXIT)
+    C = 2e-4 * lane.K + 0.3 * lane.M
+    integ = make_integrator(method, DT)
+    U_ref, U = np.full((n + 1, lane.ndof), np.nan), np.full((n + 1, lane.ndof), np.nan)
+
+    def rec_ref(k, st, F):
+        U_ref[k] = st.u[: lane.ndof]
+
+    ref = run(CoupledSystem(long_lane.M, C, long_lane.K,
+                            _hoppers(long_lane, starts, speeds, shift)),
+              integ, make_solver("fast"), n, record=rec_ref, contact="unilateral")
+    members = plan_stream(_hoppers(lane, starts, speeds), DT, n)
+
+    def recorder(system, active):
+        def record(k, st, F):
+            U[k] = st.u[: lane.ndof]
+        return record
+
+    log = run_stream(lane.M, C, lane.K, members, integ, make_solver("fast"), n,
+                     recorder=recorder, compiled_step=compiled, contact="unilateral")
+    assert ref.complete and log.complete and not np.isnan(U).any()
+    return U, U_ref, log, ref, members
+
+
+def _flights(events):
+    """(vehicle, tyre, separation time, landing time) of every flight, in order."""
+    out, up = [], {}
+    for e in events:
+        key = (e["vehicle"], e["tyre"])
+        if e["kind"] == "separation":
+            up[key] = e["t"]
+        else:
+            out.append((*key, up.pop(key), e["t"]))
+    return sorted(out)
+
+
+@pytest.mark.parametrize("method", ["wilson", "newmark"])
+@pytest.mark.parametrize("compiled", [True, False])
+def test_unilateral_contact_carries_over_the_cuts(method, compiled):
+    """Quarter cars that hop over bumps on the deck, joining from the approach and leaving one
+    after another, with contact: unilateral: the stream equals the ordinary run that keeps every
+    car (response to 1e-8; the same flights, to 1e-9 s), and some car is in the air at a cut, so
+    that its tyre's set, flight and landing are carried from one stretch into the next."""
+    shift, n = 40.0, 900
+    starts, speeds = [6.0, -2.0, -14.0], [19.0, 21.0, 20.0]
+    U, U_ref, log, ref, members = _unilateral_pair(method, compiled, shift, starts, speeds, n)
+    _close(U, U_ref)
+    got, want = _flights(log.contact["events"]), _flights(ref.contact["events"])
+    assert len(want) >= 3 and [g[:2] for g in got] == [w[:2] for w in want]
+    assert np.allclose([g[2:] for g in got], [w[2:] for w in want], rtol=0.0, atol=1e-9)
+    assert log.contact["separations"] == ref.contact["separations"]
+    assert log.contact["largest_landing_force_N"] == pytest.approx(
+        ref.contact["largest_landing_force_N"], rel=1e-8)
+    cuts = sorted({m.join * DT for m in members} | {m.leave * DT for m in members}) 
+    assert any(a < c < b for _, _, a, b in got for c in cuts if 0 < c < n * DT), (got, cuts)
+    assert log.stretches >= 4

@@ -119,15 +119,65 @@ def test_one_vehicle_of_a_stream_is_the_ordinary_run_shifted_by_its_join_time(tm
 
 
 def test_what_a_stream_cannot_take_is_refused_with_the_place(tmp_path):
-    sc = _scenario(tmp_path, _traffic(), contact="unilateral", static_run=True,
+    sc = _scenario(tmp_path, _traffic(), static_run=True,
                    vehicles=[{"module": TRUCK, "lane": "east", "start": 5.0, "speed": 10.0}])
     sc["outputs"] = {**OUTPUTS, "vehicle": {"name": "x"}}
     with pytest.raises(InputError) as exc:
         simulate(sc, base_dir=tmp_path, progress=False)
     text = str(exc.value)
     for words in ("both 'vehicles' and 'traffic'", "'static_run' is not available",
-                  "outputs.vehicle is not available", "contact: unilateral is not available"):
+                  "outputs.vehicle is not available"):
         assert words in text
+
+
+def test_a_stream_with_unilateral_contact_agrees_with_the_reference_solver(tmp_path):
+    """Trucks and tractor–trailers hopping on a class D road in a two-way stream with
+    contact: unilateral: the fast solver (its compiled step while every tyre is down) and the
+    reference solver give the same run (1e-8), and the summary counts the whole stream's
+    separations and landings."""
+    sc = _scenario(tmp_path, _traffic(seed=5, duration=8.0), end={"time": 12.0},
+                   contact="unilateral",
+                   roughness={"psd": "iso8608", "class": "D", "length": 1024, "points": 8192,
+                              "seed": 2})
+    fast = simulate(sc, base_dir=tmp_path, progress=False)
+    ref = simulate(sc, base_dir=tmp_path, progress=False, solver="reference")
+    assert fast.summary["complete"] and ref.summary["complete"]
+    assert fast.summary["traffic"]["stretches"] > 2
+    for var in ("bridge_displacement", "bridge_acceleration"):
+        a, b = fast.dataset[var].values, ref.dataset[var].values
+        assert np.max(np.abs(a - b)) <= 1e-8 * np.max(np.abs(b))
+    c, cr = fast.summary["contact"], ref.summary["contact"]
+    assert c["model"] == "unilateral" and c["separations"] > 10
+    assert (c["separations"], c["landings"]) == (cr["separations"], cr["landings"])
+    assert len(c["events"]) == c["separations"] + c["landings"]
+    # a tyre in the air carries nothing: no recorded tensile force beyond the Wilson-θ
+    # extrapolation the summary states
+    low = fast.summary["traffic"]["min_contact_force_N"]
+    assert low >= c["min_recorded_force_N"] - 1e-6 * abs(c["min_recorded_force_N"])
+
+
+def test_unilateral_contact_checks_each_type_of_a_stream(tmp_path):
+    """contact: unilateral on a stream whose mix has a vehicle with a contact mass is refused,
+    naming the type (one realised vehicle of each type is checked)."""
+    from types import SimpleNamespace
+
+    from vbgen.study.scenario import _contact_vehicles
+    from vbgen.yamlio import load_yaml_text
+
+    def vehicle(name, mc):
+        return SimpleNamespace(name=name, contact_names=["front"], nc=1, Kcc=[[5e5]],
+                               Ccc=[[1e3]], Mc=[mc], Cvc=np.array([[-1e3]]))
+
+    traffic = SimpleNamespace(rows=[SimpleNamespace(type=t) for t in ("car", "van", "van")],
+                              vehicles=[vehicle("car_0", 0.0), vehicle("van_1", 40.0),
+                                        vehicle("van_2", 40.0)])
+    root = load_yaml_text("bridge: b.yaml\ncontact: unilateral\n", "sc.yaml")
+    with pytest.raises(InputError) as exc:
+        _contact_vehicles(("unilateral", 20), [], root, "sc.yaml", traffic)
+    text = str(exc.value)
+    assert "sc.yaml:2" in text and "traffic type 'van'" in text and "contact mass" in text
+    assert "'car'" not in text and text.count("traffic type") == 1
+    assert _contact_vehicles(("linear", 20), [], root, "sc.yaml", traffic) == ("linear", 20)
 
 
 def test_a_stream_on_two_lanes_takes_the_compiled_step(tmp_path, monkeypatch):

@@ -144,9 +144,13 @@ class UnilateralContact:
     """The active set of every tyre of a run and its bookkeeping (events, iterations).
 
     Built by ``coupling.run`` after the solver's set-up, with the run's fresh fleets; every
-    tyre starts in contact (the vehicles start in static equilibrium on the road)."""
+    tyre starts in contact (the vehicles start in static equilibrium on the road), unless
+    ``carry`` is the contact of the stretch before in a traffic stream (vbgen.coupled.stream):
+    then each vehicle that goes on keeps its tyres' set, flights and landings followed, and
+    the events and iteration counts go on in the same lists (:meth:`_carry_over`)."""
 
-    def __init__(self, system, solver, fleets, coefficients, max_iterations: int = MAX_ITERATIONS):
+    def __init__(self, system, solver, fleets, coefficients, max_iterations: int = MAX_ITERATIONS,
+                 carry: "UnilateralContact | None" = None):
         bad = [p for v in system.vehicles for p in tyre_problems(v)]
         if bad:
             raise ValueError("contact: unilateral needs every contact to be one tyre: "
@@ -186,6 +190,42 @@ class UnilateralContact:
         # _prev at the commit, read by the next step's event times); the compiled step that
         # takes quiet steps has one fleet
         self._buffers = (np.empty(fleets[0].nct), np.empty(fleets[0].nct)) if fleets else ()
+        if carry is not None:
+            self._carry_over(carry)
+
+    def _carry_over(self, old: "UnilateralContact") -> None:
+        """Take over what the run before (``old``, over other fleets and vehicle indices) knew
+        of each vehicle that goes on: its tyres in the air (their matrices set again), their
+        separation times, the landings whose peak force is still followed and each tyre's
+        value at the last check (for the time of an event in the first step); and the run's
+        events, iteration counts and smallest recorded force, which go on accumulating."""
+        self.events, self._its = old.events, old._its
+        self._n_quiet, self.min_recorded = old._n_quiet, old.min_recorded
+        self._t_prev = old._t_prev
+        where = {}                        # id(vehicle) → (old index, its old fleet, its slots)
+        for k, f in enumerate(old.fleets):
+            for i, vi in enumerate(f.index):
+                where[id(old.system.vehicles[vi])] = (vi, k, int(f.coff[i]), int(f.coff[i + 1]))
+        for k, f in enumerate(self.fleets):
+            air = self.air[k].copy()
+            prev = np.full(f.nct, np.nan)      # a vehicle that joins has no last check
+            for i, vi in enumerate(f.index):
+                got = where.get(id(self.system.vehicles[vi]))
+                if got is None:
+                    continue
+                vo, ko, a, b = got
+                c0, c1 = int(f.coff[i]), int(f.coff[i + 1])
+                air[c0:c1] = old.air[ko][a:b]
+                if old._prev[ko] is not None:
+                    prev[c0:c1] = old._prev[ko][a:b]
+                for j in range(c1 - c0):
+                    if (vo, j) in old._flight:
+                        self._flight[(vi, j)] = old._flight[(vo, j)]
+                    if (vo, j) in old._peak:
+                        self._peak[(vi, j)] = old._peak[(vo, j)]
+            self._prev[k] = prev
+            if air.any():
+                self._set(k, air)
 
     # -- the set ----------------------------------------------------------------------------
     def any_air(self) -> bool:

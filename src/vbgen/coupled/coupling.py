@@ -688,6 +688,9 @@ class RunLog:
     #: The last state reached (at the last step done): a traffic stream goes on from it with
     #: another set of vehicles (vbgen.coupled.stream)
     state: Any = None
+    #: The run's UnilateralContact (None for the linear model): a stream's next stretch takes
+    #: its tyres' set over from it (``run(..., contact_from=)``)
+    unilateral: Any = None
 
 
 def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
@@ -695,7 +698,7 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
         warn: Callable | None = None, compiled_step: bool = True,
         size_limit: float | None = None, contact: str = "linear",
         max_iterations: int = MAX_ITERATIONS, initial: State | None = None,
-        solver_ready: bool = False) -> RunLog:
+        solver_ready: bool = False, contact_from=None) -> RunLog:
     """Integrate the coupled system ``n_steps`` steps of ``integ.dt`` from t0.
 
     ``solver`` is set up here with the integrator's coefficients (and told the lane DOFs).
@@ -737,12 +740,13 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     would turn tensile leaves the road and lands again when it penetrates, each step solved
     again until its set of tyres in contact settles (at most ``max_iterations`` solves, else
     the run stops incomplete); ``RunLog.contact`` then holds the events and iteration counts
-    (vbgen.coupled.contact, docs/contact.md). ``initial``, ``solver_ready``: see _set_up.
-    """
+    (vbgen.coupled.contact, docs/contact.md). ``initial``, ``solver_ready``: see _set_up;
+    ``contact_from``: a RunLog.unilateral whose vehicles keep their tyres' set (a stream)."""
     log = RunLog()
     state, products, fleets = _set_up(system, integ, solver, t0, initial, solver_ready)
     plan = integ.plan(t0)
-    uni = _unilateral(contact, system, solver, fleets, integ, plan, max_iterations)
+    uni = _unilateral(contact, system, solver, fleets, integ, plan, max_iterations, contact_from)
+    log.unilateral = uni
     forces_at = _forces_recorder(system, fleets, log, None if uni else warn, uni)
     if record:
         record(0, state, forces_at(state, plan.t_eval))
@@ -771,7 +775,8 @@ def run(system: CoupledSystem, integ, solver, n_steps: int, *, t0: float = 0.0,
     return log
 
 
-def _unilateral(contact: str, system, solver, fleets, integ, plan, max_iterations):
+def _unilateral(contact: str, system, solver, fleets, integ, plan, max_iterations,
+                carry=None):
     """The run's :class:`~vbgen.coupled.contact.UnilateralContact`, or None for "linear"."""
     if contact == "linear":
         return None
@@ -782,7 +787,7 @@ def _unilateral(contact: str, system, solver, fleets, integ, plan, max_iteration
                          "(an integrator load interpolated between times is not supported)")
     if max_iterations < 1:
         raise ValueError(f"max_iterations must be at least 1, got {max_iterations}")
-    return UnilateralContact(system, solver, fleets, integ.coefficients, max_iterations)
+    return UnilateralContact(system, solver, fleets, integ.coefficients, max_iterations, carry)
 
 
 def _steps(loop: "_Loop", state: State, plan, log: RunLog, limits, record, forces_at,

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .contact import MAX_ITERATIONS
 from .coupling import CoupledSystem, RunLog, Vehicle, _lane_dofs, divergence_limits, run
 from ..solve.integrators import State
 
@@ -161,7 +162,8 @@ def _joined_state(t: float, prev: State | None, prev_active, active, Mb, Cb, Kb,
 
 def run_stream(Mb, Cb, Kb, members: list[StreamMember], integ, solver, n_steps: int, *,
                recorder=None, progress=None, warn=None, compiled_step: bool = True,
-               size_limit: float | None = None) -> StreamLog:
+               size_limit: float | None = None, contact: str = "linear",
+               max_iterations: int = MAX_ITERATIONS) -> StreamLog:
     """Integrate the bridge with a stream of vehicles for ``n_steps`` steps of ``integ.dt``
     from t = 0 (the bridge at rest; the module docstring says how vehicles join and leave).
 
@@ -170,8 +172,11 @@ def run_stream(Mb, Cb, Kb, members: list[StreamMember], integ, solver, n_steps: 
     ``record(step, state, forces)`` (``step`` counted from the start of the whole run; the
     state at a cut is recorded once, by the stretch that reached it). ``progress(step,
     n_steps)`` and ``warn(message)`` as for :func:`~vbgen.coupled.coupling.run`. The run stops
-    at the first stretch that stops (a non-finite or diverging state, an interrupt), with
-    ``complete`` False and its reason."""
+    at the first stretch that stops (a non-finite or diverging state, an interrupt, a tyre
+    set that does not settle), with ``complete`` False and its reason. ``contact`` and
+    ``max_iterations`` as for ``run``: with "unilateral" every stretch takes over the tyres in
+    the air, their flights and the events so far from the stretch before, and the stream's
+    ``contact`` summary is that of the whole run."""
     dt = integ.dt
     members = sorted(members, key=lambda m: (m.join, id(m)))
     solver.setup(Mb, Cb, Kb, integ.coefficients, [])
@@ -183,7 +188,7 @@ def run_stream(Mb, Cb, Kb, members: list[StreamMember], integ, solver, n_steps: 
         size_limit = divergence_limits(everyone, dt)[0]
     log = StreamLog()
     cuts = _boundaries(members, n_steps)
-    state, prev_active = None, []
+    state, prev_active, uni = None, [], None
     t_cut = 0.0
     for a, b in zip(cuts[:-1], cuts[1:]):
         c0 = time.perf_counter()
@@ -197,8 +202,10 @@ def run_stream(Mb, Cb, Kb, members: list[StreamMember], integ, solver, n_steps: 
                    progress=(None if progress is None
                              else (lambda k, _n, a=a: progress(a + k, n_steps))),
                    warn=warn, compiled_step=compiled_step, size_limit=size_limit,
-                   initial=initial, solver_ready=True)
+                   initial=initial, solver_ready=True, contact=contact,
+                   max_iterations=max_iterations, contact_from=uni)
         _add(log, part, a)
+        uni = part.unilateral
         log.most_vehicles = max(log.most_vehicles, len(active))
         if not part.complete:
             break
@@ -230,6 +237,8 @@ def _add(log: StreamLog, part, a: int) -> None:
     log.steps_done = a + part.steps_done
     log.state = part.state
     log.lift_off.extend(part.lift_off)
+    if part.contact:             # the unilateral contact's summary: of the run so far
+        log.contact = part.contact
     if not part.complete:
         log.complete, log.stop_reason = False, part.stop_reason
     for key, value in part.timers.items():

@@ -234,7 +234,8 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
     sc.traffic = traffic
     sc.inputs = _input_record(scenario, root, base, bridge)
     sc.comfort = comfort
-    sc.contact, sc.contact_max_iterations = _contact_vehicles(contact, vehicles, root, file)
+    sc.contact, sc.contact_max_iterations = _contact_vehicles(contact, vehicles, root, file,
+                                                              traffic)
     return sc
 
 
@@ -326,13 +327,21 @@ def _contact_section(root: Node, problems) -> tuple[str, int]:
     return model, limit
 
 
-def _contact_vehicles(contact: tuple[str, int], vehicles: list, root: Node, file: str):
+def _contact_vehicles(contact: tuple[str, int], vehicles: list, root: Node, file: str,
+                      traffic=None):
     """The scenario's contact model after checking that ``unilateral`` can take every
-    vehicle's contacts (each one tyre: docs/contact.md)."""
+    vehicle's contacts (each one tyre: docs/contact.md); of a traffic stream, one realised
+    vehicle of each type of its mix."""
     from ..coupled.contact import tyre_problems
     model, limit = contact
     if model == "unilateral":
         bad = [p for v in vehicles for p in tyre_problems(v)]
+        if traffic is not None:
+            first = {}
+            for row, veh in zip(traffic.rows, traffic.vehicles):
+                first.setdefault(row.type, veh)
+            bad += [f"traffic type {name!r}: {p}" for name, veh in first.items()
+                    for p in tyre_problems(veh)]
         if bad:
             raise InputError([Problem(file, root.key_line("contact"), "contact",
                                       "contact: unilateral needs every contact to be one tyre "

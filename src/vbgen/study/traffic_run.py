@@ -55,14 +55,6 @@ def unsupported_problems(root, problems: list) -> None:
             if onode.has(key):
                 problems.append(onode.problem(f"outputs.{key} is not available with "
                                               "'traffic'", fix, key=key))
-    cnode = root.get("contact")
-    model = cnode.value.get("model") if cnode is not None and cnode.is_map() else (
-        cnode.value if cnode is not None else None)
-    if model == "unilateral":
-        problems.append(root.problem("contact: unilateral is not available with 'traffic' "
-                                     "(a stream runs the linear contact model)",
-                                     "use contact: linear, or run the vehicles as a scenario's "
-                                     "vehicles: list", key="contact"))
 
 
 def stream_vehicles(rows, spec, lanes: dict, roughness) -> list[Vehicle]:
@@ -152,7 +144,8 @@ def run_traffic(sc, arr, record_rows, frec_factory, lin, progress, warn):
 
     bridge = sc.bridge
     log = run_stream(bridge.M, bridge.C, bridge.K, traffic.members, sc.integrator, lin,
-                     sc.n_steps, recorder=recorder, progress=progress, warn=warn)
+                     sc.n_steps, recorder=recorder, progress=progress, warn=warn,
+                     contact=sc.contact, max_iterations=sc.contact_max_iterations)
     return log, extremes
 
 
