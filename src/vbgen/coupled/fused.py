@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "308c9c3a2de591113b4d02376aceb6e6f8e6191802b3be2db14ebe5d1940a853"
+DEPENDENCIES_SHA256 = "e464c57fb82f7ee120f74b736fef50a31add6695b64e171171d23aac7265ce79"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

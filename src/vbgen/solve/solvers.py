@@ -316,7 +316,10 @@ class ReferenceSolver(LinearSolver):
 FULL_G_BYTES = 64 << 20
 # How far (in steps of the bridge matrix's graph, i.e. elements along the lane) the window
 # reaches beyond the DOFs the contacts touch: the vehicles move that far before it moves again.
-WINDOW_HOPS = 16
+# A move takes one step off the compiled path; on the 320 m twin-girder deck (0.5 m elements)
+# 16 made 38 moves in 840 steps and a step 0.41 ms, 64 made 10 moves and 0.33 ms, the whole
+# G's step (docs/performance.md), with a window of 908 DOFs (6.6 MB).
+WINDOW_HOPS = 64
 
 
 def _memory_budget() -> int:
