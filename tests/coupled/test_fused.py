@@ -104,6 +104,12 @@ def test_compiled_step_agrees_with_the_reference_solver_and_extends_G(step_mode)
     _check_overlapped(log, step_mode, n)
     assert solver.windowed and log.timers["solver"]["window_moves"] == extended
     assert 0 < len(solver.D) < solver.n
+    # G is Fortran-ordered from the first step on (an empty G would be typed C-ordered and
+    # compile the coupled step twice): every specialisation compiled has an F-ordered G
+    import inspect
+    for kernel in (fused._coupled_step, fused._coupled_step_overlap):
+        at = list(inspect.signature(kernel.py_func).parameters).index("G")
+        assert all(sig[at].layout == "F" for sig in kernel.signatures), kernel.signatures
     _, Ur, Fr, _ = _run(make_solver("reference"), n)
     assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
     assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()

@@ -175,7 +175,10 @@ def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed):
             moves = fast.timers.window_moves
             assert np.array_equal(np.sort(fast.D), hop_neighbourhood(A_b, lane, U, hops))
         G = Ainv[np.ix_(fast.D, fast.D)]
-        assert np.abs(fast.G - G).max() <= 1e-10 * np.abs(G).max()
+        k = len(fast.D)
+        assert np.abs(fast.G[:k, :k] - G).max() <= 1e-10 * np.abs(G).max()
+        # one compiled specialisation: numba must always see a Fortran-ordered G
+        assert fast.G.flags.f_contiguous and not fast.G.flags.c_contiguous
         assert np.array_equal(fast.pos[fast.D], np.arange(len(fast.D)))
         assert np.count_nonzero(fast.pos >= 0) == len(fast.D)
     assert moves >= 1
@@ -193,7 +196,8 @@ def test_whole_G_within_the_memory_limit():
     assert not fast.windowed and np.array_equal(np.sort(fast.D), lane)
     A_b = (COEFFS[0] * M + COEFFS[1] * C + K).toarray()
     G = np.linalg.inv(A_b)[np.ix_(fast.D, fast.D)]
-    assert np.abs(fast.G - G).max() <= 1e-10 * np.abs(G).max()
+    k = len(fast.D)
+    assert np.abs(fast.G[:k, :k] - G).max() <= 1e-10 * np.abs(G).max()
     r_b = rng.normal(size=M.shape[0])
     xd = dense_solve(M, C, K, A_vv, blocks, r_b, r_v)
     assert np.linalg.norm(stack(*fast.solve(blocks, r_b, r_v)) - xd) <= 1e-8 * np.linalg.norm(xd)

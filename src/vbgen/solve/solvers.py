@@ -322,6 +322,14 @@ FULL_G_BYTES = 64 << 20
 WINDOW_HOPS = 64
 
 
+def _column_major(k: int) -> np.ndarray:
+    """A k×k Fortran-ordered G, at least 2×2 (rows and columns past k unused: pos never points
+    there). numba types an array that is C- and F-contiguous at once (an empty one, a 1×1) as
+    C-ordered: a G of either kind would compile the coupled step a second time."""
+    m = max(k, 2)
+    return np.zeros((m, m), order="F")
+
+
 def _memory_budget() -> int:
     """Bytes the whole precomputed G = (A_b⁻¹)_DD may take: a quarter of the available memory,
     at most :data:`FULL_G_BYTES`."""
@@ -379,7 +387,7 @@ class FastSolver(LinearSolver):
         self.timers.factor += time.perf_counter() - t0
         self.D = np.zeros(0, np.int64)           # DOFs with known columns of A_b⁻¹
         self.pos = np.full(self.n, -1, np.int64)  # global DOF → index in D
-        self.G = np.zeros((0, 0))                 # (A_b⁻¹)[D, D]
+        self.G = _column_major(0)                 # (A_b⁻¹)[D, D]
         self._symmetric = is_symmetric(self.A_b)
         self._reach_key = None                    # U of the last step, with its reach sets
         self._rows = self._cols = None
@@ -487,8 +495,8 @@ class FastSolver(LinearSolver):
         k_old, k_new = len(keep), len(new)
         D = np.concatenate([keep, new]).astype(np.int64)
         at = self.pos[keep]
-        G = np.empty((k_old + k_new, k_old + k_new), order="F")  # columns contiguous: gathered
-        G[:k_old, :k_old] = self.G[np.ix_(at, at)]              # per contact
+        G = _column_major(k_old + k_new)          # columns contiguous: gathered per contact
+        G[:k_old, :k_old] = self.G[np.ix_(at, at)]
         if k_new and self._symmetric:
             # (A_b⁻¹)[D, new] by partial solves over what D reaches (a fraction of two whole
             # solves per column); the rows of the kept DOFs follow by symmetry
