@@ -136,12 +136,13 @@ def hop_neighbourhood(A, lane, U, hops):
 
 @settings(max_examples=25, deadline=None)
 @given(seed=st.integers(0, 2 ** 31 - 1), hops=st.integers(0, 4), symmetric=st.booleans(),
-       stride=st.integers(1, 3), speed=st.integers(1, 6))
-def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed):
+       stride=st.integers(1, 3), speed=st.integers(1, 6), room=st.sampled_from([None, 30, 12]))
+def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed, room):
     """With no memory for the whole G the fast solver keeps G over a window that moves with
     the contacts: every step must equal a dense solve of the coupled system (1e-8), G must be
     (A_b⁻¹)_DD (1e-10 of its largest entry), and D must be exactly the window around the
-    DOFs touched when it last moved (an adjacency search written here)."""
+    DOFs touched when it last moved (an adjacency search written here), reaching ``hops``
+    steps, or as many fewer (halved) as keep it within ``room`` DOFs (at least the touched)."""
     rng = np.random.default_rng(seed)
     n = 150
     M, C, K = banded_bridge(rng, n, int(rng.integers(1, 4)), symmetric)
@@ -149,7 +150,8 @@ def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed):
     sizes = [int(rng.integers(2, 6)) for _ in range(2)]
     A_vv = [np.diag(rng.uniform(1e3, 2e3, nv)) + 50.0 * rng.normal(size=(nv, nv))
             for nv in sizes]
-    fast = FastSolver(memory_limit=0, window_hops=hops)
+    limit = 64 << 20 if room is None else 8 * room ** 2
+    fast = FastSolver(memory_limit=0, window_hops=hops, window_limit=limit)
     fast.setup(M, C, K, COEFFS, A_vv)
     fast.prepare(lane)
     A_b = COEFFS[0] * M + COEFFS[1] * C + K
@@ -173,7 +175,10 @@ def test_moving_window_matches_dense(seed, hops, symmetric, stride, speed):
         assert fast.windowed and np.all(fast.pos[U] >= 0)
         if fast.timers.window_moves > moves:      # it moved in this step: around this U
             moves = fast.timers.window_moves
-            assert np.array_equal(np.sort(fast.D), hop_neighbourhood(A_b, lane, U, hops))
+            reach = hops
+            while reach > 0 and 8 * len(hop_neighbourhood(A_b, lane, U, reach)) ** 2 > limit:
+                reach //= 2
+            assert np.array_equal(np.sort(fast.D), hop_neighbourhood(A_b, lane, U, reach))
         G = Ainv[np.ix_(fast.D, fast.D)]
         k = len(fast.D)
         assert np.abs(fast.G[:k, :k] - G).max() <= 1e-10 * np.abs(G).max()

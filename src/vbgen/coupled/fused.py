@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "fc2d303c4b1be5f6840a0a22688118a8e07252cd68d60b5c757339b4e0926172"
+DEPENDENCIES_SHA256 = "7b19e1caf1686e251a7c868ada9c7967e2936e6a6afd08df8622dcbabb8249b7"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

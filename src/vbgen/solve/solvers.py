@@ -366,13 +366,15 @@ class FastSolver(LinearSolver):
     reaches a DOF outside it, the window moves (``timers.window_moves``): the entries of the
     DOFs it keeps are kept, those of the DOFs it leaves are dropped, the new DOFs' columns are
     solved for. G is then exact for every step as before, and its size is set by the vehicles'
-    spread, not by the lane's length. ``mode`` = "partial" (default) or "resolve": the
-    correction by a second whole solve (an independent path for tests)."""
+    spread, not by the lane's length; where the vehicles are spread so far that the window
+    would take more than ``window_limit`` bytes, it reaches half as far, and so on (at the
+    least it is the DOFs touched). ``mode`` = "partial" (default) or "resolve": the correction
+    by a second whole solve (an independent path for tests)."""
 
     name = "fast"
 
     def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256,
-                 window_hops: int = WINDOW_HOPS):
+                 window_hops: int = WINDOW_HOPS, window_limit: int = FULL_G_BYTES):
         super().__init__()
         if mode not in ("partial", "resolve"):
             raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
@@ -380,6 +382,7 @@ class FastSolver(LinearSolver):
         self.mode = mode
         self.block = int(block)
         self.window_hops = int(window_hops)
+        self.window_limit = int(window_limit)
 
     def _setup(self) -> None:
         t0 = time.perf_counter()
@@ -439,8 +442,8 @@ class FastSolver(LinearSolver):
             lane = None
         self.windowed, self._lane, self._graph = True, lane, pattern
 
-    def _window_around(self, U) -> np.ndarray:
-        """U and the lane DOFs within ``window_hops`` steps of U in the window's graph."""
+    def _window_around(self, U, hops: int) -> np.ndarray:
+        """U and the lane DOFs within ``hops`` steps of U in the window's graph."""
         U = np.unique(np.asarray(U, np.int64))
         if self._lane is not None:
             local = self._lane_pos[U]
@@ -451,7 +454,7 @@ class FastSolver(LinearSolver):
         inside = np.zeros(graph.shape[0], bool)
         inside[seeds] = True
         frontier = seeds
-        for _ in range(self.window_hops):
+        for _ in range(hops):
             if len(frontier) == 0:
                 break
             near = graph[frontier].indices
@@ -474,7 +477,11 @@ class FastSolver(LinearSolver):
         if not self.windowed:
             self._use_window(None)
         t0 = time.perf_counter()
-        window = self._window_around(U)
+        hops = self.window_hops
+        window = self._window_around(U, hops)
+        while hops > 0 and 8 * len(window) ** 2 > self.window_limit:
+            hops //= 2                    # vehicles far apart: each one's window shorter
+            window = self._window_around(U, hops)
         keep = self.D[np.isin(self.D, window)]
         self._fill(keep, np.setdiff1d(window, keep))
         self.timers.window_moves += 1
