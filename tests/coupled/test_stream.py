@@ -260,7 +260,7 @@ def _hoppers(lane, starts, speeds, offset=0.0):
             for i, (s, u) in enumerate(zip(starts, speeds))]
 
 
-def _unilateral_pair(method, compiled, shift, starts, speeds, n):
+def _unilateral_pair(method, compiled, shift, starts, speeds, n, window=False):
     """The stream of quarter cars with contact: unilateral, and the ordinary run that keeps
     every car from t = 0 on a lane whose approach is ``shift`` longer (the bumps with the deck)."""
     lane = BeamLane(SPAN, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=EXIT)
@@ -282,9 +282,14 @@ def _unilateral_pair(method, compiled, shift, starts, speeds, n):
             U[k] = st.u[: lane.ndof]
         return record
 
-    log = run_stream(lane.M, C, lane.K, members, integ, make_solver("fast"), n,
+    # window: no memory for the whole G, a window of one graph step that moves with the cars
+    solver = (make_solver("fast", memory_limit=0, window_hops=1) if window
+              else make_solver("fast"))
+    log = run_stream(lane.M, C, lane.K, members, integ, solver, n,
                      recorder=recorder, compiled_step=compiled, contact="unilateral")
     assert ref.complete and log.complete and not np.isnan(U).any()
+    if window:
+        assert solver.windowed and solver.timers.window_moves > 3
     return U, U_ref, log, ref, members
 
 
@@ -300,16 +305,19 @@ def _flights(events):
     return sorted(out)
 
 
-@pytest.mark.parametrize("method", ["wilson", "newmark"])
-@pytest.mark.parametrize("compiled", [True, False])
-def test_unilateral_contact_carries_over_the_cuts(method, compiled):
+@pytest.mark.parametrize("method, compiled, window", [
+    ("wilson", True, False), ("wilson", False, False), ("newmark", True, False),
+    ("newmark", False, False), ("wilson", True, True), ("newmark", True, True)])
+def test_unilateral_contact_carries_over_the_cuts(method, compiled, window):
     """Quarter cars that hop over bumps on the deck, joining from the approach and leaving one
     after another, with contact: unilateral: the stream equals the ordinary run that keeps every
     car (response to 1e-8; the same flights, to 1e-9 s), and some car is in the air at a cut, so
-    that its tyre's set, flight and landing are carried from one stretch into the next."""
+    that its tyre's set, flight and landing are carried from one stretch into the next; also
+    with G over a moving window."""
     shift, n = 40.0, 900
     starts, speeds = [6.0, -2.0, -14.0], [19.0, 21.0, 20.0]
-    U, U_ref, log, ref, members = _unilateral_pair(method, compiled, shift, starts, speeds, n)
+    U, U_ref, log, ref, members = _unilateral_pair(method, compiled, shift, starts, speeds, n,
+                                                   window)
     _close(U, U_ref)
     got, want = _flights(log.contact["events"]), _flights(ref.contact["events"])
     assert len(want) >= 3 and [g[:2] for g in got] == [w[:2] for w in want]
