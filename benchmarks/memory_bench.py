@@ -72,8 +72,7 @@ def child(stations: int, n_vehicles: int, steps: int, dt: float) -> dict:
             "complete": log.complete, "load": t_load, "loop": t["loop"],
             "setup": t["solver"].get("factor", 0.0) + t["solver"].get("precompute", 0.0),
             "precompute": t["solver"].get("precompute", 0.0),
-            "G_dofs": int(len(getattr(solver, "D", ()))),
-            "G_mb": getattr(solver, "G", None).nbytes / 2 ** 20 if hasattr(solver, "G") else 0,
+            "G_dofs": int(len(solver.D)), "G_mb": solver.G.nbytes / 2 ** 20,
             "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
 
 

@@ -69,3 +69,15 @@ def test_lists_of_bare_items_are_one_item_per_line():
     assert lines[at + 1: at + 3] == ["- {node: 1, fix: [ux, uy]}", "- {node: 2, fix: [uz]}"]
     assert lines[lines.index("nodes:") + 1] == "- [1, 0.0, -3.0, 1e-300]"
     assert _same(load_yaml_text("\n".join(lines), "<test>").plain(), doc)
+
+
+def test_the_reader_takes_the_written_lists_in_its_fast_pass():
+    """What the one-item-per-line form is for: vbgen's reader cuts the written node and
+    element lists out of the text and reads them without ruamel (vbgen.yamlio's runs)."""
+    from vbgen.yamlio import _Runs
+
+    doc = {"name": "deck", "nodes": [[i, 0.5 * i, -3.0, 0.0] for i in range(50)],
+           "elements": [{"id": i, "nodes": [i, i + 1], "section": "s1", "mass": "consistent",
+                         "orientation": [0.0, 1.0, 0.0]} for i in range(49)]}
+    runs = _Runs(bridge_yaml_text(doc))
+    assert sorted(len(v) for v in runs.values.values()) == [49, 50]
