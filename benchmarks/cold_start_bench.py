@@ -52,13 +52,28 @@ def profile(scenario: str) -> dict:
             if stack:
                 stack[-1][1] += dt
 
+    llvm = [0.0, 0]          # seconds holding LLVM's lock (optimising and emitting code), depth
+
+    class LLVMListener(event.Listener):
+        def on_start(self, ev):
+            if llvm[1] == 0:
+                llvm.append(time.perf_counter())
+            llvm[1] += 1
+
+        def on_end(self, ev):
+            llvm[1] -= 1
+            if llvm[1] == 0:
+                llvm[0] += time.perf_counter() - llvm.pop()
+
     event.register("numba:compile", Listener())
+    event.register("numba:llvm_lock", LLVMListener())
     t0 = time.perf_counter()
     from vbgen import simulate
     simulate(scenario, progress=False)
     wall = time.perf_counter() - t0
     rows = sorted(exclusive, key=exclusive.get, reverse=True)
     return {"wall": wall, "compile": sum(exclusive.values()), "functions": len(rows),
+            "llvm": llvm[0],
             "rows": [(n, exclusive[n], inclusive[n], counts[n]) for n in rows]}
 
 
@@ -77,7 +92,8 @@ def main(argv=None) -> int:
                              check=True, capture_output=True, text=True)
     r = json.loads(out.stdout.strip().splitlines()[-1])
     print(f"{args.scenario}: first run {r['wall']:.1f} s, of it numba compiling "
-          f"{r['compile']:.1f} s in {r['functions']} functions")
+          f"{r['compile']:.1f} s in {r['functions']} functions, of it {r['llvm']:.1f} s in "
+          f"LLVM (optimising and emitting machine code; the rest is numba's typing and lowering)")
     print()
     print("| function | exclusive (s) | inclusive (s) | compilations |")
     print("|---|---|---|---|")
