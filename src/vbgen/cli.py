@@ -31,6 +31,10 @@ MAX_PRINTED_PROBLEMS = 200
 COMMANDS = ("examples", "compile", "simulate", "rerun", "sweep", "casestudy", "modes",
             "influence", "roughness", "export-vtk", "verify")
 
+#: Commands that run the time loop: they say on stderr when numba compiles for long (a first
+#: run, :mod:`vbgen.jitnotice`).
+COMPILING = frozenset({"simulate", "rerun", "sweep", "casestudy", "influence", "verify"})
+
 #: The top of ``vbgen --help``: what the tool does, for a user (the module docstring above is
 #: for developers).
 DESCRIPTION = """\
@@ -151,6 +155,10 @@ def main(argv: list[str] | None = None) -> int:
 def _run(args) -> int:
     """The command's exit status; its errors printed without a traceback."""
     try:
+        if args.command in COMPILING:
+            from .jitnotice import compile_notice
+            with compile_notice(sys.stderr):
+                return int(args._run(args) or 0)
         return int(args._run(args) or 0)
     except InputError as exc:
         # a hostile file can hold millions of mistakes: the first ones say what is wrong
