@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "1862db23dced1e172f49e4b7cd0c19aa8433d457c738e4310fc423d3112b1a78"
+DEPENDENCIES_SHA256 = "a66df73ffa5f53409077d098b7b0df33efec72221bedec55197225030acfa893"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

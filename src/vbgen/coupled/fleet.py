@@ -244,7 +244,8 @@ def _fleet_step_at(U, mstart, kc, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cb
         u0 = mstart[i]
         # local blocks in the preallocated scratch (zeroed here)
         need = 3 * m * m + 4 * m * nv + m + m * k
-        scratch[:need] = 0.0
+        for j in range(need):
+            scratch[j] = 0.0
         M = scratch[0: m * m].reshape((m, m))
         C = scratch[m * m: 2 * m * m].reshape((m, m))
         K = scratch[2 * m * m: 3 * m * m].reshape((m, m))

@@ -40,7 +40,7 @@ from vbgen.solve.integrators import _history_products
 from vbgen.road.lanes import _shape_kernel
 from vbgen.road.roughness import _hermite5_eval
 from vbgen.solve.solvers import (FastSolver, _first_unique, _gather_G, _lf_times,
-                                   _lowrank_system, _lu_factor, _lu_solve, _vehicle_back,
+                                   _lowrank_system, _lu_factor, _lu_solve, _put, _vehicle_back,
                                    _woodbury_lowrank, _woodbury_matrix, _woodbury_rhs)
 from vbgen.solve.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "7b19e1caf1686e251a7c868ada9c7967e2936e6a6afd08df8622dcbabb8249b7"
+DEPENDENCIES_SHA256 = "e2f814bda0b280b02ccea22668370097c11756ac2a1e6856d7faa76984eb2b62"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -121,7 +121,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     if nact == 0:
         _forward_full(Lp, Li, Lx, pr, rhs, c)
         _back_full(Up, Ui, Ux, diag, pc, c, xb)
-        x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
+        _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
         return OK, U, vals
     U2, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
                                            Ds, Bs, Cs, Ls, rv, rhs, where)
@@ -138,7 +138,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     w = _woodbury_lowrank(G, pU, Lf, Qf, yU, m_sz, keff, lc)
     _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
     _back_full(Up, Ui, Ux, diag, pc, c, xb)
-    x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
+    _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
     return OK, U, vals
 
 
@@ -244,22 +244,27 @@ def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     A = _woodbury_matrix(Gu, Lf, Qf, m_sz, keff, lc)
     K = A.shape[0]
     gB = ws_gB[:mU]
-    gB[:] = 0.0
+    for q in range(mU):
+        gB[q] = 0.0
     for a in range(mU):          # G_UU r_B, with Gu[a, q] = G[U_q, U_a]
         ra = rB[a]
         if ra != 0.0:
             for q in range(mU):
                 gB[q] += Gu[a, q] * ra
     LU = ws_LU[:K * K].reshape((K, K))
-    LU[:, :] = A
+    for r in range(K):
+        for q in range(K):
+            LU[r, q] = A[r, q]
     if not _lu_factor(LU, ws_piv[:K]):
         return 2
-    ws_Lf[:mU * K] = Lf.ravel()
-    ws_Qf[:K * mU] = Qf.ravel()
-    ws_U[:U.shape[0]] = U
-    ws_lc[:lc.shape[0]] = lc
-    ws_vals[:vals.shape[0]] = vals
-    ws_i[2 * nveh: 2 * nveh + nact] = keff
+    for r in range(mU):          # Lf (mU, K) and Qf (K, mU) row by row, as their ravel()
+        for q in range(K):
+            ws_Lf[r * K + q] = Lf[r, q]
+            ws_Qf[q * mU + r] = Qf[q, r]
+    _put(ws_U, 0, U)
+    _put(ws_lc, 0, lc)
+    _put(ws_vals, 0, vals)
+    _put(ws_i, 2 * nveh, keff)
     sizes[0] = U.shape[0]
     sizes[1] = vals.shape[0]
     sizes[2] = nact
@@ -433,9 +438,9 @@ def _prepare_next(t_next, kin, look, coff, dofs_e, where, pos, G, pre_n, pre_Uf,
             return st
         pre_pU[i] = pos[U2[i]]
         pre_U2[i] = U2[i]
-    pre_Uf[:Uf.shape[0]] = Uf
-    pre_mstart[:] = mstart
-    pre_kc[:] = kc
+    _put(pre_Uf, 0, Uf)
+    _put(pre_mstart, 0, mstart)
+    _put(pre_kc, 0, kc)
     _gather_G(G, pre_pU[:mU], pre_Gu[:mU * mU].reshape((mU, mU)))
     pre_n[0] = Uf.shape[0]
     pre_n[1] = mU
@@ -455,7 +460,7 @@ def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ai
             _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
             xb = x[:nb]
             _back_full(Up, Ui, Ux, diag, pc, c, xb)
-            x[nb:] = _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb)
+            _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
         else:
             flags[2] = _prepare_next(t_next, kin, look, coff, dofs_e, where, pos, G, pre_n,
                                      pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)

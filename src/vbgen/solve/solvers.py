@@ -891,8 +891,58 @@ def _woodbury_lowrank(G, p, Lf, Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - 
     """w = Lf (I + Qf G_UU Lf)⁻¹ Qf y_U (:func:`_woodbury_system`, :func:`_woodbury_rhs`)."""
     A, _ = _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc)
     b = _woodbury_rhs(Qf, yU, m_sz, k_sz, loc)
-    wk = np.linalg.solve(A, b)
+    wk = _dense_solve(A, b)
     return _lf_times(Lf, wk)
+
+
+# LAPACK's dgesv as numba's own np.linalg.solve calls it: through the symbol numba_xgesv of
+# numba's helper library (which finds SciPy's LAPACK), so a kernel calling it stays cacheable.
+# np.linalg.solve itself costs 5–8 s of compiling per process (its generic copies are slice
+# assignments, which numba compiles slowly); this call and its explicit loops cost 0.3 s.
+# numba's documented API has no such call: if its name moves, np.linalg.solve is used.
+try:
+    from numba import types as _nbtypes
+    from numba.np.linalg import F_INT_nbtype as _F_INT_NB, F_INT_nptype as _F_INT_NP
+    _xgesv = _nbtypes.ExternalFunction("numba_xgesv", _nbtypes.intc(
+        _nbtypes.char, _nbtypes.intp, _nbtypes.intp, _nbtypes.CPointer(_nbtypes.float64),
+        _nbtypes.intp, _nbtypes.CPointer(_F_INT_NB), _nbtypes.CPointer(_nbtypes.float64),
+        _nbtypes.intp))
+except (ImportError, AttributeError):  # pragma: no cover - another numba
+    _xgesv = None
+
+if _xgesv is not None:
+    @njit(cache=True)
+    def _dense_solve(A, b):  # pragma: no cover - compiled
+        """x of A x = b for a dense square A (row-major; not changed), by LAPACK's LU with
+        partial pivoting; np.linalg.LinAlgError if A is singular (a zero pivot)."""
+        n = A.shape[0]
+        a = np.empty((n, n)).T            # column-major, as LAPACK reads it
+        for i in range(n):
+            for j in range(n):
+                a[i, j] = A[i, j]
+        x = np.empty(n)
+        for i in range(n):
+            x[i] = b[i]
+        if n == 0:
+            return x
+        piv = np.empty(n, _F_INT_NP)
+        info = _xgesv(100, n, 1, a.ctypes, n, piv.ctypes, x.ctypes, n)   # 100: 'd', float64
+        if info > 0:
+            raise np.linalg.LinAlgError("Matrix is singular to machine precision.")
+        return x
+else:  # pragma: no cover - another numba
+    @njit(cache=True)
+    def _dense_solve(A, b):
+        """x of A x = b (np.linalg.solve)."""
+        return np.linalg.solve(A, b)
+
+
+@njit(cache=True)
+def _put(dst, at, src):  # pragma: no cover - compiled
+    """dst[at: at + len(src)] = src, 1-D, by a loop (numba compiles each slice assignment's
+    array types for seconds; a loop costs nothing)."""
+    for i in range(src.shape[0]):
+        dst[at + i] = src[i]
 
 
 @njit(cache=True)
@@ -933,7 +983,8 @@ def _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compile
     for i in range(m_sz.shape[0]):
         m = m_sz[i]
         k = k_sz[i]
-        # this vehicle's rows of Qf and columns of HT, gathered once; one small BLAS product
+        # this vehicle's rows of Qf and columns of HT, gathered once; their product by loops
+        # (for these sizes as fast as a BLAS call, and no seconds of compiling a matmul)
         Hv = np.empty((m, K))
         Qv = np.empty((k, m))
         for r in range(m):
@@ -942,7 +993,12 @@ def _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compile
                 Hv[r, e] = HT[e, lr]
             for j in range(k):
                 Qv[j, r] = Qf[col + j, lr]
-        A[col: col + k, :] += Qv @ Hv
+        for j in range(k):                # A[col + j, :] += Qv[j] · Hv, inner index contiguous
+            for r in range(m):
+                q = Qv[j, r]
+                if q != 0.0:
+                    for e in range(K):
+                        A[col + j, e] += q * Hv[r, e]
         at += m
         col += k
     return A
