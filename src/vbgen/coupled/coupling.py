@@ -38,14 +38,22 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from ..errors import SimulationError
+from ..solve import jitdeps
 from .contact import MAX_ITERATIONS, MODELS, UnilateralContact
-from .fleet import Fleet, _contact_forces, _finite
+from .fleet import Fleet, _contact_forces, _finite, _sorted_copy
 from .fused import EXTEND, NON_FINITE, CoupledStep, FleetKinematics
 from ..solve.integrators import HistoryProducts, State
 from ..solve.solvers import CouplingBlock, LinearSolver
 
 __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog",
            "MatrixVehicle", "numpy_stamp", "divergence_limits", "highest_frequency_bound"]
+
+#: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
+#: local blocks sort with fleet's ``_sorted_copy``); refresh with
+#: ``python -m vbgen.solve.jitdeps --write``.
+DEPENDENCIES_SHA256 = "3582a893f29f9bab5d1e20c4efe96285b21639f49423855152338f5336f7dc1d"
+
+_CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -166,7 +174,7 @@ class VehicleStep:
     L: np.ndarray | None = None   # (m, k) scattered Nᵀ of the k contacts on the bridge
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _scatter(dofs, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
              M, C, K, Cbv, Kbv, Cvb, Kvb, pbl):  # pragma: no cover - compiled
     """Scatter the stamp's pair-structured outputs onto the local dense blocks.
@@ -210,7 +218,7 @@ def _scatter(dofs, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb, kvb, p
                 pbl[loc[da]] += pb[i, a]
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _local_blocks(dofs, N, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
                   nv):  # pragma: no cover - compiled
     """The vehicle's unique bridge DOFs U (sorted), its local dense blocks and L, in one call.
@@ -232,7 +240,7 @@ def _local_blocks(dofs, N, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb
                 touched = True
         if touched:
             k += 1
-    srt = np.sort(flat[:n])
+    srt = _sorted_copy(flat[:n])
     m = 0
     for q in range(n):
         if q == 0 or srt[q] != srt[q - 1]:
@@ -268,7 +276,7 @@ def _local_blocks(dofs, N, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb
     return U, M, C, K, Cbv, Kbv, Cvb, Kvb, pbl, L
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _apply_vehicle(out, off, d, M, C, K, Cbv, Kbv, Cvb, Kvb, Mv, Cv, Kv, u, v, a
                    ):  # pragma: no cover - compiled
     """out += one vehicle's part of M·a + C·v + K·u: its own rows (offset ``off``) and the
@@ -293,7 +301,7 @@ def _apply_vehicle(out, off, d, M, C, K, Cbv, Kbv, Cvb, Kvb, Mv, Cv, Kv, u, v, a
         out[off + r] += acc
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _zero(mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb, pv):  # pragma: no cover - compiled
     """Zero the stamp's output buffers (one call instead of nine)."""
     mbb[...] = 0.0
@@ -1120,7 +1128,7 @@ def divergence_limits(system: CoupledSystem, dt: float, size_limit: float | None
     return L, VELOCITY_MARGIN * L / dt, ACCELERATION_MARGIN * L / (dt * dt)
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _below(x, lim):  # pragma: no cover - compiled
     """True when |x_i| ≤ lim for every entry (False for a NaN: it fails the comparison). An
     integer OR over the entries without a branch, which the compiler vectorises."""
@@ -1130,7 +1138,7 @@ def _below(x, lim):  # pragma: no cover - compiled
     return bad == 0
 
 
-@njit(cache=True)
+@njit(cache=_CACHE)
 def _bounded(u, v, a, lu, lv, la):  # pragma: no cover - compiled
     """The state check of a step: u, v, a finite and within their limits."""
     return _below(u, lu) and _below(v, lv) and _below(a, la)

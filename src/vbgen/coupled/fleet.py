@@ -129,6 +129,27 @@ def _fleet_fill(sgn, dofs_in, N_in, dN_in, d2N_in, r_in, dr_in, d2r_in, dofs, do
         d2r[i] = d2r_in[i]
 
 
+#: Shell sort's gaps (Ciura's), largest first: a vehicle's touched DOFs are a few hundred at most.
+_GAPS = np.array([701, 301, 132, 57, 23, 10, 4, 1], np.int64)
+
+
+@njit(cache=True)
+def _sorted_copy(a):  # pragma: no cover - compiled
+    """np.sort(a) for a short 1-D array, by Shell sort: numba compiles np.sort for about 2 s
+    per process, this in a fraction of that, and for a few hundred entries it is as fast."""
+    out = a.copy()
+    n = out.shape[0]
+    for g in _GAPS:
+        for i in range(g, n):
+            v = out[i]
+            j = i
+            while j >= g and out[j - g] > v:
+                out[j] = out[j - g]
+                j -= g
+            out[j] = v
+    return out
+
+
 @njit(cache=True)
 def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
     """Every vehicle's touched bridge DOFs, sorted and unique per vehicle, concatenated in
@@ -153,7 +174,7 @@ def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
                     touched = True
             if touched:
                 k += 1
-        seg = np.sort(ubuf[base: base + n])
+        seg = _sorted_copy(ubuf[base: base + n])
         m = 0
         for q in range(n):
             if q == 0 or seg[q] != seg[q - 1]:

@@ -30,6 +30,7 @@ __all__ = ["sources_digest", "cache_allowed", "CALLERS"]
 #: Modules whose kernels call other files' kernels, each with the modules it calls into.
 CALLERS = {
     "vbgen.coupled.contact": ("vbgen.coupled.fleet", "vbgen.solve.integrators"),
+    "vbgen.coupled.coupling": ("vbgen.coupled.fleet",),
     "vbgen.coupled.fused": ("vbgen.coupled.fleet", "vbgen.solve.integrators",
                             "vbgen.road.lanes", "vbgen.road.roughness",
                             "vbgen.solve.solvers", "vbgen.solve.sparse_lu"),

@@ -977,7 +977,9 @@ def _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compile
             if val != 0.0:
                 for q in range(mU):
                     HT[c, q] += Gu[r, q] * val
-    A = np.eye(K)
+    A = np.zeros((K, K))
+    for e in range(K):                    # the identity (np.eye costs numba 0.6 s to compile)
+        A[e, e] = 1.0
     at = 0
     col = 0
     for i in range(m_sz.shape[0]):
@@ -1101,7 +1103,9 @@ def _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, dofs, Cflat, rv, x_b):
     """x_v,i = A_vv,i⁻¹ (r_v,i − C_i x_b[dofs_i]) for every vehicle (inactive: C_i = 0)."""
     nveh = nv.shape[0]
     out = np.empty(rv_off[nveh])
-    active = np.full(nveh, -1, np.int64)
+    active = np.empty(nveh, np.int64)
+    for v in range(nveh):
+        active[v] = -1
     for i in range(vidx.shape[0]):
         active[vidx[i]] = i
     starts = np.zeros(vidx.shape[0] + 1, np.int64)
