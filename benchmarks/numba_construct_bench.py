@@ -1,0 +1,82 @@
+"""What numba takes to compile one construct: the cold start's building blocks (issue 17).
+
+    python benchmarks/numba_construct_bench.py [--repeat N]
+
+Each construct is the body of a small kernel compiled in a new process of its own (so nothing
+numba compiled for another construct is reused), after a trivial kernel has been compiled
+there (numba's own start-up is not counted). It prints the first compile of each, minimum over
+the rounds, and the difference from the trivial kernel's. docs/performance.md ("Cold start")
+uses the table to say which constructs vbgen's kernels avoid: on the 2-core machine a slice
+assignment of an array (``x[a:b] = y``) costs seconds, a loop that does the same nothing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+
+#: construct → the kernel body (arguments: A a 4×4 float array, b a float vector of 4)
+CONSTRUCTS = {
+    "a trivial kernel (the baseline)": "return b[0]",
+    "b.copy()": "x = b.copy(); return x[0]",
+    "b[1:3] (a view)": "y = b[1:3]; return y[0]",
+    "A[1:3, :] (a view)": "y = A[1:3, :]; return y[0, 0]",
+    "b.reshape((2, 2))": "y = b.reshape((2, 2)); return y[0, 0]",
+    "A.ravel()": "y = A.ravel(); return y[0]",
+    "np.zeros((3, 3))": "y = np.zeros((3, 3)); return y[0, 0]",
+    "np.eye(3)": "y = np.eye(3); return y[0, 0]",
+    "np.full(3, -1, np.int64)": "y = np.full(3, -1, np.int64); return y[0]",
+    "np.sort(b)": "y = np.sort(b); return y[0]",
+    "np.concatenate((b, b))": "y = np.concatenate((b, b)); return y[0]",
+    "np.all(np.isfinite(b))": "return np.all(np.isfinite(b))",
+    "np.abs(b).max()": "return np.abs(b).max()",
+    "b[idx] (fancy indexing)": "i = np.arange(2); y = b[i]; return y[0]",
+    "b[1:3] = 0.0 (a slice set to a scalar)": "b[1:3] = 0.0; return b[0]",
+    "b[1:3] = b[0:2].copy() (a slice set to an array)": "b[1:3] = b[0:2].copy(); return b[0]",
+    "the same by a loop": "c = b[0:2].copy()\n    for i in range(2):\n        b[1 + i] = c[i]\n    return b[0]",
+    "A[:, :] = B (2-D slice set to an array)": "B = A.copy(); A[:, :] = B; return A[0, 0]",
+    "A @ A": "y = A @ A; return y[0, 0]",
+    "np.linalg.solve(A, b)": "y = np.linalg.solve(A, b); return y[0]",
+}
+
+
+def _child(name: str) -> None:
+    import time
+
+    import numba
+    import numpy as np
+
+    A, b = np.eye(4), np.ones(4)
+    numba.njit(lambda A, b: b[0])(A, b)          # numba's own start-up, not counted
+    ns = {"np": np, "numba": numba}
+    exec(f"@numba.njit\ndef f(A, b):\n    {CONSTRUCTS[name]}\n", ns)   # noqa: S102 - our text
+    t0 = time.perf_counter()
+    ns["f"](A.copy(), b.copy())
+    print(f"{time.perf_counter() - t0:.4f}")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=2, help="rounds (default 2)")
+    ap.add_argument("--child", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        _child(args.child)
+        return 0
+    best = {name: float("inf") for name in CONSTRUCTS}
+    for _ in range(args.repeat):                 # rounds alternate the constructs
+        for name in CONSTRUCTS:
+            out = subprocess.run([sys.executable, __file__, "--child", name], check=True,
+                                 capture_output=True, text=True).stdout
+            best[name] = min(best[name], float(out.strip().splitlines()[-1]))
+    base = best["a trivial kernel (the baseline)"]
+    print("| construct | first compile (s) | over the trivial kernel (s) |")
+    print("|---|---|---|")
+    for name, t in best.items():
+        print(f"| `{name}` | {t:.2f} | {t - base:+.2f} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
