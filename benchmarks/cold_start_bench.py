@@ -7,8 +7,9 @@ Runs ``vbgen.simulate`` on the scenario in a fresh process with an empty numba c
 ``NUMBA_CACHE_DIR``, so nothing compiled before is found and nothing of the project's cache is
 touched), listens to numba's compile events and prints the run's wall time, the compilation's
 share of it, and the compiled functions by their exclusive time (their own compilation, the
-functions they call excluded) and inclusive time (with them). docs/performance.md, "Cold
-start: where the first compile goes".
+functions they call excluded) and inclusive time (with them), and how much of the compiling
+was LLVM's (numba's ``numba:llvm_lock`` events). docs/performance.md, "Cold start: where the
+first compile goes".
 """
 
 from __future__ import annotations

@@ -45,8 +45,8 @@ class _Listener:
         so_far = self.seconds + (now - self.started if self.depth else 0.0)
         if not self.told and so_far >= self.after:
             self.told = True
-            self._say("numba is compiling vbgen's kernels for this machine (a first run: "
-                      "about a minute; later runs load them from numba's cache) ...")
+            self._say("numba is compiling vbgen's kernels for this machine (a first run: a "
+                      "minute or two; later runs load them from numba's cache) ...")
 
     def finish(self) -> None:
         if self.told:
