@@ -1,0 +1,117 @@
+"""Fixed costs of a run: what `vbgen simulate` spends besides its time loop (issue 17).
+
+    python benchmarks/fixed_cost_bench.py [--repeat N]
+
+The scenario is the OpenSees comparison's case (b) (benchmarks/opensees_deck_bench.py): two
+tractor–trailers on the two lanes of the 9 976-DOF twin-girder deck, written as a bridge YAML
+directly (no OpenSees needed), 840 steps. After one untimed run that fills numba's cache, each
+round runs, alternated:
+
+* the command ``vbgen simulate SCENARIO -o OUT`` in a new process: its wall time, and from its
+  summary.json the time loop and the scenario's reading;
+* the same in one new Python process, stage by stage: the imports, ``vbgen.simulate`` (the
+  scenario, the set-up, the loop, the dataset), then writing summary.json, response.nc and the
+  inputs without the plots, then the plots.
+
+It prints the medians; the target is a process at most 1 s longer than its time loop.
+docs/performance.md, "Fixed costs of a run".
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+
+
+def write_case(folder: Path) -> Path:
+    """The deck's bridge YAML and case (b)'s scenario in ``folder``; the scenario's path."""
+    sys.path.insert(0, str(HERE))
+    import opensees_deck_bench as deck
+
+    deck.deck_yaml_without_opensees(folder)
+    path = folder / "scenario.yaml"
+    path.write_text(json.dumps(deck.scenario("b", folder, deck.FULL_STEPS), indent=1),
+                    encoding="utf-8")
+    return path
+
+
+def stages(scenario: str, out: str) -> dict:
+    """In this (new) process: the time of each stage of a run (seconds)."""
+    t0 = time.perf_counter()
+    import warnings
+
+    import vbgen.study.plots as plots
+    import vbgen.study.results as results
+    from vbgen import simulate
+    t1 = time.perf_counter()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        res = simulate(scenario, progress=False)
+    t2 = time.perf_counter()
+    keep = results.write_plots
+    results.write_plots = lambda ds, folder: []       # the data files alone
+    try:
+        res.write(out)
+    finally:
+        results.write_plots = keep
+    t3 = time.perf_counter()
+    plots.write_plots(res.dataset, Path(out))
+    t4 = time.perf_counter()
+    timers = res.summary["timers"]
+    return {"imports": t1 - t0, "simulate": t2 - t1, "scenario": timers["scenario"],
+            "loop": timers["loop"], "data files": t3 - t2, "plots": t4 - t3}
+
+
+def command(scenario: Path, out: Path) -> dict:
+    """`vbgen simulate` in a new process: its wall time, loop and scenario times."""
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-m", "vbgen", "simulate", str(scenario), "-o", str(out),
+                    "--no-progress"], check=True, capture_output=True, text=True)
+    wall = time.perf_counter() - t0
+    timers = json.loads((out / "summary.json").read_text(encoding="utf-8"))["timers"]
+    return {"process": wall, "loop": timers["loop"], "scenario": timers["scenario"]}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=3, help="rounds (default 3)")
+    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        print(json.dumps(stages(*args.child)))
+        return 0
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        scenario = write_case(folder)
+        command(scenario, folder / "warm-up")          # numba's cache filled, not timed
+        cli, staged = [], []
+        for r in range(args.repeat):
+            cli.append(command(scenario, folder / f"cli-{r}"))
+            out = subprocess.run([sys.executable, __file__, "--child", str(scenario),
+                                  str(folder / f"staged-{r}")], check=True, capture_output=True,
+                                 text=True, env={**os.environ}).stdout
+            staged.append(json.loads(out.strip().splitlines()[-1]))
+    med = {k: statistics.median(c[k] for c in cli) for k in cli[0]}
+    print(f"`vbgen simulate` of the deck's case (b), {args.repeat} rounds (medians):")
+    print(f"  process {med['process']:.2f} s, time loop {med['loop']:.2f} s: "
+          f"{med['process'] - med['loop']:.2f} s over the loop (target: at most 1 s)")
+    print("\n| stage | median (s) | rounds (s) |")
+    print("|---|---|---|")
+    for key in staged[0]:
+        vals = [s[key] for s in staged]
+        print(f"| {key} | {statistics.median(vals):.2f} | "
+              f"{', '.join(f'{v:.2f}' for v in vals)} |")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
