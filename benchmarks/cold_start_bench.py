@@ -53,18 +53,18 @@ def profile(scenario: str) -> dict:
             if stack:
                 stack[-1][1] += dt
 
-    llvm = [0.0, 0]          # seconds holding LLVM's lock (optimising and emitting code), depth
+    llvm = {"seconds": 0.0, "depth": 0, "since": 0.0}   # time holding LLVM's lock (outermost)
 
     class LLVMListener(event.Listener):
         def on_start(self, ev):
-            if llvm[1] == 0:
-                llvm.append(time.perf_counter())
-            llvm[1] += 1
+            if llvm["depth"] == 0:
+                llvm["since"] = time.perf_counter()
+            llvm["depth"] += 1
 
         def on_end(self, ev):
-            llvm[1] -= 1
-            if llvm[1] == 0:
-                llvm[0] += time.perf_counter() - llvm.pop()
+            llvm["depth"] -= 1
+            if llvm["depth"] == 0:
+                llvm["seconds"] += time.perf_counter() - llvm["since"]
 
     event.register("numba:compile", Listener())
     event.register("numba:llvm_lock", LLVMListener())
@@ -74,7 +74,7 @@ def profile(scenario: str) -> dict:
     wall = time.perf_counter() - t0
     rows = sorted(exclusive, key=exclusive.get, reverse=True)
     return {"wall": wall, "compile": sum(exclusive.values()), "functions": len(rows),
-            "llvm": llvm[0],
+            "llvm": llvm["seconds"],
             "rows": [(n, exclusive[n], inclusive[n], counts[n]) for n in rows]}
 
 

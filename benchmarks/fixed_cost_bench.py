@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -98,7 +97,7 @@ def main(argv=None) -> int:
             cli.append(command(scenario, folder / f"cli-{r}"))
             out = subprocess.run([sys.executable, __file__, "--child", str(scenario),
                                   str(folder / f"staged-{r}")], check=True, capture_output=True,
-                                 text=True, env={**os.environ}).stdout
+                                 text=True).stdout
             staged.append(json.loads(out.strip().splitlines()[-1]))
     med = {k: statistics.median(c[k] for c in cli) for k in cli[0]}
     print(f"`vbgen simulate` of the deck's case (b), {args.repeat} rounds (medians):")

@@ -41,7 +41,7 @@ class _Listener:
         now = time.perf_counter()
         if self.depth == 0:
             self.seconds += now - self.started
-            self.started = now
+        # inside an outer compilation its time so far counts too
         so_far = self.seconds + (now - self.started if self.depth else 0.0)
         if not self.told and so_far >= self.after:
             self.told = True

@@ -35,9 +35,10 @@ def test_dense_solve_is_numpys_solve(n, seed, scale):
 def test_dense_solve_of_a_fortran_or_strided_input_and_of_nothing():
     rng = np.random.default_rng(3)
     A = np.asfortranarray(np.eye(5) + 0.2 * rng.standard_normal((5, 5)))
-    b = rng.standard_normal(10)[::2]
-    assert np.allclose(_dense_solve(np.ascontiguousarray(A), np.ascontiguousarray(b)),
-                       np.linalg.solve(A, b), rtol=1e-13, atol=0)
+    b = rng.standard_normal(10)[::2]           # every other entry: a strided view
+    ref = np.linalg.solve(A, b)
+    for a_in, b_in in ((A, b), (np.ascontiguousarray(A), np.ascontiguousarray(b))):
+        assert np.allclose(_dense_solve(a_in, b_in), ref, rtol=1e-13, atol=0)
     assert _dense_solve(np.zeros((0, 0)), np.zeros(0)).shape == (0,)
 
 
