@@ -163,8 +163,9 @@ def test_a_non_finite_load_stops_the_overlapped_step_as_the_serial_one(monkeypat
 
 
 def test_the_small_lu_of_the_overlapped_step_against_numpy():
-    """_lu_factor/_lu_solve (used where LAPACK must not raise): numpy's solve on random and
-    pivoting-dependent matrices, and a singular matrix reported, not divided by."""
+    """_lu_factor/_lu_solve (the overlapped step's LU, which must not raise): numpy's solve on
+    random and pivoting-dependent matrices, and a singular matrix reported, not divided by
+    (tests/solve/test_dense_kernels.py: random sizes, NaN and Inf)."""
     from vbgen.solve.solvers import _lu_factor, _lu_solve
     rng = np.random.default_rng(3)
     for n in (2, 7, 50):

@@ -1041,61 +1041,126 @@ def _lf_times(Lf, wk):  # pragma: no cover - compiled
     return w
 
 
-@njit(cache=True)
-def _lu_factor(A, piv):  # pragma: no cover - compiled
-    """A = P L U in place (Gaussian elimination with partial pivoting, row-major; the row
-    exchanges in ``piv``). Returns False at a zero or non-finite pivot (the matrix is singular
-    to working precision), leaving A partly factorised. Used where a LAPACK call must not
-    raise: inside the overlapped step (``fused``), whose caller then takes the serial path."""
-    n = A.shape[0]
-    for k in range(n):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            v = abs(A[i, k])
-            if v > big:
-                big = v
-                p = i
-        piv[k] = p
-        if not (big > 0.0 and big < np.inf):
+# LAPACK's dgetrf through numba's helper library, as _dense_solve calls dgesv: the overlapped
+# step factorises its Woodbury matrix inside one of its two tasks and solves with it later, so
+# it needs the factors (not a solve) and a status it can act on (not an exception). With 100
+# contacts LAPACK takes 84 µs where elimination by loops took 308 µs (docs/performance.md).
+try:
+    _xxgetrf = _nbtypes.ExternalFunction("numba_xxgetrf", _nbtypes.intc(
+        _nbtypes.char, _nbtypes.intp, _nbtypes.intp, _nbtypes.CPointer(_nbtypes.float64),
+        _nbtypes.intp, _nbtypes.CPointer(_F_INT_NB)))
+except NameError:  # pragma: no cover - another numba (no _xgesv either)
+    _xxgetrf = None
+
+if _xxgetrf is not None:
+    @njit(cache=True)
+    def _lu_factor(A, piv):  # pragma: no cover - compiled
+        """LU factors with partial pivoting of the dense square row-major A, in place, for
+        :func:`_lu_solve`; ``piv`` (int64) gets the row exchanges. Returns False when a pivot
+        is zero or not finite (the matrix is singular to working precision, or holds NaN or
+        Inf), raising nothing: used inside the overlapped step (``fused``), whose caller then
+        takes the serial path.
+
+        LAPACK reads the row-major buffer as column-major, i.e. it factorises Aᵀ = P L U;
+        :func:`_lu_solve` solves with that (A = Uᵀ Lᵀ Pᵀ), so nothing is transposed."""
+        n = A.shape[0]
+        if n == 0:
+            return True
+        ip = np.empty(n, _F_INT_NP)
+        info = _xxgetrf(100, n, n, A.ctypes, n, ip.ctypes)     # 100: 'd', float64
+        if info < 0:
             return False
-        if p != k:
-            for j in range(n):
-                t = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = t
-        d = A[k, k]
-        for i in range(k + 1, n):
-            f = A[i, k] / d
-            A[i, k] = f
-            if f != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= f * A[k, j]
-    return True
+        ok = info == 0
+        for i in range(n):
+            piv[i] = ip[i] - 1           # LAPACK's row numbers start at 1
+            d = A[i, i]
+            if not (d != 0.0 and abs(d) < np.inf):
+                ok = False
+        return ok
+
+    @njit(cache=True)
+    def _lu_solve(LU, piv, b):  # pragma: no cover - compiled
+        """x of A x = b from :func:`_lu_factor`'s factors of Aᵀ = P L U (b is left unchanged).
+
+        A = Uᵀ Lᵀ Pᵀ, so with x = P y: Uᵀ z = b (lower), Lᵀ y = z (upper, unit diagonal), then
+        the row exchanges in reverse order. Entry (r, c) of the factors is LU[c, r]."""
+        n = LU.shape[0]
+        x = b.copy()
+        for i in range(n):
+            acc = x[i]
+            for j in range(i):
+                acc -= LU[i, j] * x[j]
+            x[i] = acc / LU[i, i]
+        for i in range(n - 1, -1, -1):
+            acc = x[i]
+            for j in range(i + 1, n):
+                acc -= LU[i, j] * x[j]
+            x[i] = acc
+        for i in range(n - 1, -1, -1):
+            p = piv[i]
+            if p != i:
+                t = x[i]
+                x[i] = x[p]
+                x[p] = t
+        return x
+else:  # pragma: no cover - another numba: Gaussian elimination by loops
+    @njit(cache=True)
+    def _lu_factor(A, piv):  # pragma: no cover - another numba
+        """A = P L U in place (Gaussian elimination with partial pivoting, row-major; the row
+        exchanges in ``piv``). Returns False at a zero or non-finite pivot (the matrix is singular
+        to working precision), leaving A partly factorised. Used where a LAPACK call must not
+        raise: inside the overlapped step (``fused``), whose caller then takes the serial path."""
+        n = A.shape[0]
+        for k in range(n):
+            p = k
+            big = abs(A[k, k])
+            for i in range(k + 1, n):
+                v = abs(A[i, k])
+                if v > big:
+                    big = v
+                    p = i
+            piv[k] = p
+            if not (big > 0.0 and big < np.inf):
+                return False
+            if p != k:
+                for j in range(n):
+                    t = A[k, j]
+                    A[k, j] = A[p, j]
+                    A[p, j] = t
+            d = A[k, k]
+            for i in range(k + 1, n):
+                f = A[i, k] / d
+                A[i, k] = f
+                if f != 0.0:
+                    for j in range(k + 1, n):
+                        A[i, j] -= f * A[k, j]
+        return True
 
 
-@njit(cache=True)
-def _lu_solve(LU, piv, b):  # pragma: no cover - compiled
-    """x of A x = b from :func:`_lu_factor`'s LU and ``piv`` (b is left unchanged)."""
-    n = LU.shape[0]
-    x = b.copy()
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            t = x[k]
-            x[k] = x[p]
-            x[p] = t
-    for i in range(n):
-        acc = x[i]
-        for j in range(i):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for j in range(i + 1, n):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc / LU[i, i]
-    return x
+    @njit(cache=True)
+    def _lu_solve(LU, piv, b):  # pragma: no cover - another numba
+        """x of A x = b from :func:`_lu_factor`'s LU and ``piv`` (b is left unchanged)."""
+        n = LU.shape[0]
+        x = b.copy()
+        for k in range(n):
+            p = piv[k]
+            if p != k:
+                t = x[k]
+                x[k] = x[p]
+                x[p] = t
+        for i in range(n):
+            acc = x[i]
+            for j in range(i):
+                acc -= LU[i, j] * x[j]
+            x[i] = acc
+        for i in range(n - 1, -1, -1):
+            acc = x[i]
+            for j in range(i + 1, n):
+                acc -= LU[i, j] * x[j]
+            x[i] = acc / LU[i, i]
+        return x
+
+
 
 
 @njit(cache=True)
