@@ -296,7 +296,7 @@ def test_the_overlapped_step_looks_the_kinematics_ahead(record, monkeypatch):
     compiled = fused.FleetKinematics.__call__
 
     def counted(self, t, k):
-        calls.append(k)
+        calls.append((k, t))
         return compiled(self, t, k)
 
     monkeypatch.setattr(fused.FleetKinematics, "__call__", counted)
@@ -315,9 +315,10 @@ def test_the_overlapped_step_looks_the_kinematics_ahead(record, monkeypatch):
     log = run(system, integ, make_solver("fast"), n, record=cb)
     k = log.timers["overlapped_steps"]
     assert k == log.timers["compiled_steps"] == n
-    # slot 0 evaluated from Python only for the first step: every later one was looked ahead,
-    # and found its touched DOFs and G_UU prepared
-    assert calls.count(0) == 1
+    # slot 0 evaluated from Python only for the static start (t = 0) and the first step:
+    # every later one was looked ahead, and found its touched DOFs and G_UU prepared
+    slot0 = [t for slot, t in calls if slot == 0]
+    assert len(slot0) == 2 and slot0[0] == 0.0 and slot0[1] > 0.0
     assert steps[0].prepared == n - 1
     if record:
         system2, _ = _truck_system(3)

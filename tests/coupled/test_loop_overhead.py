@@ -14,6 +14,8 @@ import math
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
 from vbgen.errors import SimulationError
@@ -98,6 +100,25 @@ def test_fleet_blocks_and_rhs_equal_the_per_vehicle_path(two_lanes, method):
     assert on_deck == set(range(len(system.vehicles)))   # every vehicle was on the deck
 
 
+@settings(max_examples=25, deadline=None)
+@given(t0=st.floats(0.0, 2.5), two_lanes=st.booleans(), shift=st.floats(-6.0, 6.0))
+def test_initial_state_by_the_fleets_equals_the_per_vehicle_one(t0, two_lanes, shift):
+    """The static start (what every run without a given state begins from), formed through
+    the fleets, against the per-vehicle methods: any start time, vehicles moved along their
+    lanes (some on the approach, some on the deck, one against the lane, a moving force)."""
+    system = _system(two_lanes)
+    for v in system.vehicles:
+        v.start += shift
+    fleet_state = system.initial_state(t0)
+    ref = _system(two_lanes)                # its own vehicles: nothing cached is shared
+    for v in ref.vehicles:
+        v.start += shift
+    ref_state = ref.initial_state_by_vehicle(t0)
+    assert fleet_state.t == ref_state.t == t0
+    for name in ("u", "v", "a"):
+        _close(getattr(fleet_state, name), getattr(ref_state, name), f"{name} at t0={t0}")
+
+
 def test_fleet_forces_and_contacts_equal_the_per_vehicle_path():
     system = _system(two_lanes=True)
     rng = np.random.default_rng(5)
@@ -131,7 +152,7 @@ def _reference_loop(system, integ, solver, n_steps):
     if lane_dofs is not None:          # as run() does: the fast solver's precomputation
         solver.prepare(lane_dofs)
     damp = solver.bridge_damping
-    state, _ = system.initial_state(0.0, damp)
+    state = system.initial_state_by_vehicle(0.0, damp)
     nb = system.nb
     rec = []
 

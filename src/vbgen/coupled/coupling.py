@@ -501,8 +501,14 @@ class Vehicle:
         Kv q = −Kvc r (q measured from equilibrium on level rigid ground); the velocity is the
         quasi-static q̇ = −Kv⁻¹ Kvc u r' so the vehicle starts following the road.
         """
-        q = np.linalg.solve(self.Kv, -self.Kvc @ cs.r)
-        qd = np.linalg.solve(self.Kv, -self.Kvc @ (cs.u * cs.dr))
+        return self.static_solution(float(cs.u), cs.r, cs.dr)
+
+    def static_solution(self, u: float, r: np.ndarray, dr: np.ndarray
+                        ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`static_state` from the speed u and the road's profile r and slope r' under
+        the contacts (dr: the slope along the travel direction, as ContactState holds it)."""
+        q = np.linalg.solve(self.Kv, -self.Kvc @ r)
+        qd = np.linalg.solve(self.Kv, -self.Kvc @ (u * dr))
         return q, qd
 
 
@@ -647,9 +653,37 @@ class CoupledSystem:
         cM, cC, cK = coefficients
         return [cM * v.Mv + cC * v.Cv + cK * v.Kv for v in self.vehicles]
 
-    def initial_state(self, t0: float = 0.0, bridge_damping=None) -> tuple[State, list[VehicleStep]]:
+    def initial_state(self, t0: float = 0.0, bridge_damping=None) -> State:
         """Vehicles in static equilibrium on the road at their start, the bridge at rest;
-        a0 from the coupled equation of motion at t0 (M a0 = P0 − C v0 − K u0)."""
+        a0 from the coupled equation of motion at t0 (M a0 = P0 − C v0 − K u0).
+
+        Formed through the fleets (:meth:`fleets`), the kernels the time loop runs anyway,
+        so a first run compiles no per-vehicle kernel for it; :meth:`initial_state_by_vehicle`
+        is the same arithmetic vehicle by vehicle (the tests compare the two)."""
+        u = np.zeros(self.size)
+        v = np.zeros(self.size)
+        fleets = self.fleets()
+        for f in fleets:
+            f.evaluate(t0, 0)
+            _, _, _, _, _, r, dr, _ = f.slot[0]
+            for i, veh in enumerate(f.vehicles):
+                c0, c1 = int(f.coff[i]), int(f.coff[i + 1])
+                off = int(f.voff[i])
+                u[off: off + veh.nv], v[off: off + veh.nv] = veh.static_solution(
+                    float(f.uv[0, i]), r[c0:c1], dr[c0:c1])
+        applied = np.zeros(self.size)     # the vehicles' terms of M·a + C·v + K·u (a = 0)
+        P = np.zeros(self.size)
+        blocks: list = [None] * len(self.vehicles)
+        for f in fleets:
+            f.blocks(t0, (1.0, 0.0, 0.0), False, u, v, np.zeros(self.size), applied, P,
+                     self._loc, blocks)
+        # the bridge's own M·a + C·v + K·u is zero: it is at rest
+        rhs = P - applied
+        return self._initial_accelerations(t0, u, v, rhs,
+                                           [(b.dofs, b.D) for b in blocks if len(b.dofs)])
+
+    def initial_state_by_vehicle(self, t0: float = 0.0, bridge_damping=None) -> State:
+        """:meth:`initial_state` by the per-vehicle methods (``blocks``, ``load``, ``apply``)."""
         steps = self.blocks(t0)
         u = np.zeros(self.size)
         v = np.zeros(self.size)
@@ -658,13 +692,19 @@ class CoupledSystem:
             u[off: off + veh.nv] = q
             v[off: off + veh.nv] = qd
         rhs = self.load(steps) - self.apply(steps, u, v, np.zeros(self.size), bridge_damping)
+        return self._initial_accelerations(t0, u, v, rhs,
+                                           [(st.dofs, st.M) for st in steps if len(st.dofs)])
+
+    def _initial_accelerations(self, t0, u, v, rhs, mass_blocks) -> State:
+        """The state at t0 from its u, v and the right-hand side P0 − C v0 − K u0: the bridge's
+        accelerations from its mass matrix with the vehicles' contact masses (``mass_blocks``:
+        (DOFs, block)) added, each vehicle's from its own."""
         a = np.zeros(self.size)
         rb = rhs[: self.nb]
-        if np.any(rb != 0.0) or any(len(st.dofs) for st in steps):
+        if np.any(rb != 0.0) or mass_blocks:
             Mfull = sp.lil_matrix(self.Mb)
-            for st in steps:
-                if len(st.dofs):
-                    Mfull[np.ix_(st.dofs, st.dofs)] = Mfull[np.ix_(st.dofs, st.dofs)] + st.M
+            for dofs, Mc in mass_blocks:
+                Mfull[np.ix_(dofs, dofs)] = Mfull[np.ix_(dofs, dofs)] + Mc
             try:
                 lu = spla.splu(sp.csc_matrix(Mfull))
                 a[: self.nb] = lu.solve(rb)
@@ -673,9 +713,9 @@ class CoupledSystem:
                     f"cannot start with a vehicle on the bridge: the bridge mass matrix is "
                     f"singular ({exc}). Fix: start the vehicles on the approach, or use a "
                     "consistent mass matrix") from None
-        for st, off, veh in zip(steps, self.offsets, self.vehicles):
+        for off, veh in zip(self.offsets, self.vehicles):
             a[off: off + veh.nv] = np.linalg.solve(veh.Mv, rhs[off: off + veh.nv])
-        return State(t0, u, v, a), steps
+        return State(t0, u, v, a)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -863,19 +903,19 @@ def _set_up(system: CoupledSystem, integ, solver, t0: float, initial=None,
         lane_dofs = _lane_dofs(system)
         if lane_dofs is not None:
             solver.prepare(lane_dofs)
+    system._fleets = None       # fresh fleets: no kinematics or lift-off flags of an earlier run
     if initial is not None:
         if len(initial.u) != system.size:
             raise ValueError(f"initial state of {len(initial.u)} DOFs for a system of "
                              f"{system.size}")
         state = initial
-    else:
-        state, _ = system.initial_state(t0, solver.bridge_damping)
+    else:                       # through the run's fleets (they keep t0's kinematics)
+        state = system.initial_state(t0, solver.bridge_damping)
     products = None
     if (type(solver).bridge_damping is LinearSolver.bridge_damping
             and HistoryProducts.usable(system.Mb, solver._Cb_csr, system.Kb)):
         products = HistoryProducts(system.Mb, solver._Cb_csr,
                                    None if not integ.needs_hK else system.Kb)
-    system._fleets = None
     return state, products, system.fleets()
 
 

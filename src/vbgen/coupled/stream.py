@@ -144,7 +144,7 @@ def _joined_state(t: float, prev: State | None, prev_active, active, Mb, Cb, Kb,
             off += m.vehicle.nv
     new = [m.vehicle for m in active if id(m) not in where]
     if new:
-        fresh, _ = CoupledSystem(Mb, Cb, Kb, new).initial_state(t, damping)
+        fresh = CoupledSystem(Mb, Cb, Kb, new).initial_state(t, damping)
     off, k_new = nb, nb
     for m in active:
         n = m.vehicle.nv
