@@ -5,6 +5,7 @@ most 3×").
     python benchmarks/many_vehicles_bench.py                    # 1, 10 and 30 trucks
     python benchmarks/many_vehicles_bench.py --trucks 10 --lanes 1 --threads 2
     python benchmarks/many_vehicles_bench.py --trucks 100 --steps 60
+    python benchmarks/many_vehicles_bench.py --decay     # how fast G falls off along the deck
 
 The deck is benchmarks/solve_bench.py's grillage (five girders 2.5 m apart, a cross beam at
 every 2 m station, 668 m continuous over spans of 40 m; 9 845 free DOFs) with a lane on each
@@ -65,7 +66,7 @@ def deck_with_lanes(folder: Path, lanes: int) -> None:
     (folder / "bridge.yaml").write_text(text + "\n".join(rows) + "\n", encoding="utf-8")
 
 
-def scenario(folder: Path, trucks: int, lanes: int, steps: int):
+def scenario(folder: Path, trucks: int, lanes: int, steps: int, dt: float = DT):
     """The loaded scenario: ``trucks`` tractor–trailers dealt to the lanes in turn."""
     deck_with_lanes(folder, lanes)
     vs = [{"module": "vbgen_generated.tractor_trailer", "name": f"truck{k + 1}",
@@ -74,8 +75,8 @@ def scenario(folder: Path, trucks: int, lanes: int, steps: int):
     if FIRST - ROW_GAP * ((trucks - 1) // lanes) < 0.0:
         raise SystemExit(f"{trucks} trucks on {lanes} lane(s) do not fit on the deck: "
                          "give more --lanes")
-    sc = scenario_for("bridge.yaml", vs, DT, steps)
-    sc["end"] = {"time": DT * steps * 1.2}
+    sc = scenario_for("bridge.yaml", vs, dt, steps)
+    sc["end"] = {"time": dt * steps * 1.2}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         return load_scenario(sc, base_dir=folder)
@@ -155,18 +156,49 @@ def pieces(sc) -> dict:
             "whole correction": per_call(woodbury, *seen["woodbury"])}
 
 
+def decay(folder: Path) -> None:
+    """How fast the deck's responses fall off along it: |G| = |A_b⁻¹| between the vertical DOF
+    of the middle girder at mid-length and the vertical DOFs of three girders further along,
+    relative to its own entry, for Wilson-θ's A_b at dt = 5 and 20 ms."""
+    import scipy.sparse.linalg as spla
+
+    mid = N_STATIONS // 2
+    print("| dt (ms) | distance (m) | girder 3 (the loaded one) | girder 4 | girder 5 |")
+    print("|---|---|---|---|---|")
+    for dt in (5e-3, 2e-2):
+        sc = scenario(folder, 1, 1, 1, dt)
+        br, integ = sc.bridge, sc.integrator
+        A = (integ.coefficients[0] * br.M + integ.coefficients[1] * br.C + br.K).tocsc()
+        index = {br.free_dof_label(i): i for i in range(br.ndof)}
+        load = index[(2 * STRIDE + mid, "uz")]
+        e = np.zeros(br.ndof)
+        e[load] = 1.0
+        g = spla.splu(A).solve(e)
+        for stations in (0, 5, 10, 20, 40, 60, 80, 120, 160):
+            rel = [abs(g[index[(girder * STRIDE + mid + stations, "uz")]]) / abs(g[load])
+                   for girder in (2, 3, 4)]
+            print(f"| {1e3 * dt:g} | {2 * stations} | " + " | ".join(f"{r:.1e}" for r in rel)
+                  + " |")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trucks", type=int, nargs="+", default=[1, 10, 30])
     ap.add_argument("--lanes", type=int, default=5, help="lanes used, 1-5 (default 5)")
     ap.add_argument("--steps", type=int, default=600, help="n of the longer run (default 600)")
     ap.add_argument("--repeat", type=int, default=3, help="alternated pairs (default 3)")
+    ap.add_argument("--decay", action="store_true",
+                    help="only print how fast the deck's responses G fall off along it")
     ap.add_argument("--threads", type=int, default=1,
                     help="numba threads (default 1; 2 lets a one-lane step overlap its parts)")
     args = ap.parse_args(argv)
     if not 1 <= args.lanes <= 5:
         ap.error("--lanes must be 1 to 5")
     numba.set_num_threads(min(args.threads, numba.config.NUMBA_NUM_THREADS))
+    if args.decay:
+        with tempfile.TemporaryDirectory() as tmp:
+            decay(Path(tmp))
+        return 0
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.trucks:
