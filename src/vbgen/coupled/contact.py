@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "ab851da952963d59a3498e8c53f5b4a6102d76d3823f3ff450610304f6b9a29f"
+DEPENDENCIES_SHA256 = "bfaa2d3d445a140e7c6e79cb6f7dcbd4f1367073251a28ad8c219f82a0d5f166"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

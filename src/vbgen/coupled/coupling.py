@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "3582a893f29f9bab5d1e20c4efe96285b21639f49423855152338f5336f7dc1d"
+DEPENDENCIES_SHA256 = "bac4654ee1743e7c5a5abf1a0d746e9052e5b4552b51460c80220b5db08169ed"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -702,9 +702,12 @@ class CoupledSystem:
         a = np.zeros(self.size)
         rb = rhs[: self.nb]
         if np.any(rb != 0.0) or mass_blocks:
-            Mfull = sp.lil_matrix(self.Mb)
-            for dofs, Mc in mass_blocks:
-                Mfull[np.ix_(dofs, dofs)] = Mfull[np.ix_(dofs, dofs)] + Mc
+            Mfull = sp.csc_matrix(self.Mb)
+            if mass_blocks:   # summed as COO triplets (a LIL copy of a large deck took 0.1 s)
+                rows = np.concatenate([np.repeat(d, len(d)) for d, _ in mass_blocks])
+                cols = np.concatenate([np.tile(d, len(d)) for d, _ in mass_blocks])
+                vals = np.concatenate([np.asarray(Mc, float).ravel() for _, Mc in mass_blocks])
+                Mfull = Mfull + sp.csc_matrix((vals, (rows, cols)), shape=Mfull.shape)
             try:
                 lu = spla.splu(sp.csc_matrix(Mfull))
                 a[: self.nb] = lu.solve(rb)

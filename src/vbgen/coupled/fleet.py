@@ -134,6 +134,31 @@ _GAPS = np.array([701, 301, 132, 57, 23, 10, 4, 1], np.int64)
 
 
 @njit(cache=True)
+def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_speeds, dofs,
+               dofs_e, shapes, profile, s, speeds):  # pragma: no cover - compiled
+    """Slot k of a part (the fleet of one lane) into slot k of the fleet over several lanes:
+    its contacts to rows ``cidx`` and its vehicles to ``vidx`` of this fleet (the buffers of
+    ``Fleet._init_contact_buffers``: rows [0, n) slot 0, [n, 2n) slot 1; one shape width)."""
+    pn = p_s.shape[0] // 2
+    n = s.shape[0] // 2
+    w = dofs.shape[1]
+    for a in range(cidx.shape[0]):
+        src = k * pn + a
+        dst = k * n + cidx[a]
+        for j in range(w):
+            dofs[dst, j] = p_dofs[src, j]
+            dofs_e[dst, j] = p_dofs_e[src, j]
+            for q in range(3):
+                shapes[q, dst, j] = p_shapes[q, src, j]
+        for q in range(3):
+            profile[q, dst] = p_profile[q, src]
+        s[dst] = p_s[src]
+    for a in range(vidx.shape[0]):
+        speeds[0, k, vidx[a]] = p_speeds[0, k, a]
+        speeds[1, k, vidx[a]] = p_speeds[1, k, a]
+
+
+@njit(cache=True)
 def _sorted_copy(a):  # pragma: no cover - compiled
     """np.sort(a) for a short 1-D array, by Shell sort: numba compiles np.sort for about 2 s
     per process, this in a fraction of that, and for a few hundred entries it is as fast."""
@@ -725,11 +750,11 @@ class Fleet:
             for k, tk in todo.items():
                 if part.tag[k] != tk:      # a part of one vehicle evaluates one slot a call
                     part.evaluate(tk, k)
-                for src, dst in zip(part.slot[k], self.slot[k]):
-                    dst[cidx] = src
-                self.s_slot[k][cidx] = part.s_slot[k]
-                self.uv[k, vidx] = part.uv[k]
-                self.av[k, vidx] = part.av[k]
+                # one compiled copy: the eleven fancy-index assignments it replaces cost
+                # Python about 30 µs per part and slot, most of a two-lane step's record
+                _join_part(k, cidx, vidx, part.dofs, part.dofs_e, part.shapes, part.profile,
+                           part.s, part.speeds, self.dofs, self.dofs_e, self.shapes,
+                           self.profile, self.s, self.speeds)
         for k, tk in todo.items():
             self.tag[k] = tk
 
