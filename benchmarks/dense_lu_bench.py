@@ -1,6 +1,7 @@
 """The overlapped step's dense LU: LAPACK's dgetrf (vbgen.solve.solvers._lu_factor and
-_lu_solve) against Gaussian elimination by loops (what the step used before; its code is kept
-here), with the serial step's dgesv (_dense_solve) beside them (issue 17).
+_lu_solve) against Gaussian elimination by loops (_lu_factor_loops and _lu_solve_loops: what
+the step used before, and still uses where numba's helper library has no dgetrf), with the
+serial step's dgesv (_dense_solve) beside them (issue 17).
 
     python benchmarks/dense_lu_bench.py [--sizes 20 50 100 200] [--repeat 200]
 
@@ -21,63 +22,9 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import numpy as np                                               # noqa: E402
-from numba import njit                                           # noqa: E402
 
-from vbgen.solve.solvers import _dense_solve, _lu_factor, _lu_solve   # noqa: E402
-
-
-@njit(cache=False)
-def _loops_factor(A, piv):  # pragma: no cover - compiled
-    """Gaussian elimination with partial pivoting by loops, row-major, in place (the step's LU
-    before LAPACK's)."""
-    n = A.shape[0]
-    for k in range(n):
-        p = k
-        big = abs(A[k, k])
-        for i in range(k + 1, n):
-            v = abs(A[i, k])
-            if v > big:
-                big = v
-                p = i
-        piv[k] = p
-        if not (big > 0.0 and big < np.inf):
-            return False
-        if p != k:
-            for j in range(n):
-                t = A[k, j]
-                A[k, j] = A[p, j]
-                A[p, j] = t
-        d = A[k, k]
-        for i in range(k + 1, n):
-            f = A[i, k] / d
-            A[i, k] = f
-            if f != 0.0:
-                for j in range(k + 1, n):
-                    A[i, j] -= f * A[k, j]
-    return True
-
-
-@njit(cache=False)
-def _loops_solve(LU, piv, b):  # pragma: no cover - compiled
-    n = LU.shape[0]
-    x = b.copy()
-    for k in range(n):
-        p = piv[k]
-        if p != k:
-            t = x[k]
-            x[k] = x[p]
-            x[p] = t
-    for i in range(n):
-        acc = x[i]
-        for j in range(i):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc
-    for i in range(n - 1, -1, -1):
-        acc = x[i]
-        for j in range(i + 1, n):
-            acc -= LU[i, j] * x[j]
-        x[i] = acc / LU[i, i]
-    return x
+from vbgen.solve.solvers import (_dense_solve, _lu_factor, _lu_factor_loops,   # noqa: E402
+                                 _lu_solve, _lu_solve_loops)
 
 
 def main(argv=None) -> int:
@@ -96,8 +43,8 @@ def main(argv=None) -> int:
 
         def loops():
             LU = A.copy()
-            _loops_factor(LU, piv)
-            return _loops_solve(LU, piv, b)
+            _lu_factor_loops(LU, piv)
+            return _lu_solve_loops(LU, piv, b)
 
         def getrf():
             LU = A.copy()

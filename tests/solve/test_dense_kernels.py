@@ -15,7 +15,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from vbgen.solve.solvers import _dense_solve, _lu_factor, _lu_solve, _put, _woodbury_matrix
+from vbgen.solve.solvers import (_dense_solve, _lu_factor, _lu_factor_loops, _lu_solve,
+                                 _lu_solve_loops, _put, _woodbury_matrix)
 
 
 @settings(max_examples=60, deadline=None)
@@ -53,40 +54,46 @@ def test_a_singular_matrix_raises_as_numpy_does():
         _dense_solve(A, np.ones(2))
 
 
-@settings(max_examples=60, deadline=None)
+LU_PAIRS = [(_lu_factor, _lu_solve), (_lu_factor_loops, _lu_solve_loops)]
+
+
+@pytest.mark.parametrize("factor, solve", LU_PAIRS, ids=["lapack", "loops"])
+@settings(max_examples=40, deadline=None)
 @given(n=st.integers(1, 130), seed=st.integers(0, 2**32 - 1), scale=st.floats(1e-6, 1e6))
-def test_lu_factor_and_solve_are_numpys_solve(n, seed, scale):
+def test_lu_factor_and_solve_are_numpys_solve(factor, solve, n, seed, scale):
     """Factor once, solve two right-hand sides: numpy's answer to the condition number, and
-    backward stable; the exchanges are 0-based row numbers."""
+    backward stable; the exchanges are 0-based row numbers. Both the LAPACK form and the
+    loops kept for a numba without dgetrf."""
     rng = np.random.default_rng(seed)
     A = scale * (np.eye(n) * rng.uniform(0.5, 2.0, n) + 0.3 * rng.standard_normal((n, n)))
     if n > 1:
         A[0, 0] = 0.0                  # the first pivot must come from another row
     LU, piv = A.copy(), np.full(n, -7, np.int64)
-    assert _lu_factor(LU, piv)
+    assert factor(LU, piv)
     assert ((piv >= 0) & (piv < n)).all()
     for _ in range(2):
         b = scale * rng.standard_normal(n)
         keep = b.copy()
-        x = _lu_solve(LU, piv, b)
+        x = solve(LU, piv, b)
         assert np.array_equal(b, keep)
         ref = np.linalg.solve(A, b)
         assert np.linalg.norm(A @ x - b) <= 1e-13 * np.linalg.norm(A) * np.linalg.norm(x)
         assert np.linalg.norm(x - ref) <= 1e-13 * np.linalg.cond(A) * np.linalg.norm(ref)
 
 
-def test_lu_factor_reports_singular_and_non_finite_matrices():
+@pytest.mark.parametrize("factor, solve", LU_PAIRS, ids=["lapack", "loops"])
+def test_lu_factor_reports_singular_and_non_finite_matrices(factor, solve):
     rng = np.random.default_rng(3)
     S = rng.standard_normal((5, 5))
     S[3] = 2.0 * S[1]                  # rank 4
     S[:, 2] = 0.0                      # an exactly zero pivot
-    assert not _lu_factor(S.copy(), np.zeros(5, np.int64))
+    assert not factor(S.copy(), np.zeros(5, np.int64))
     for bad in (np.nan, np.inf):
         A = np.eye(4) + 0.1 * rng.standard_normal((4, 4))
         A[2, 1] = bad
-        assert not _lu_factor(A, np.zeros(4, np.int64))
-    assert _lu_factor(np.zeros((0, 0)), np.zeros(0, np.int64))
-    assert _lu_solve(np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0)).shape == (0,)
+        assert not factor(A, np.zeros(4, np.int64))
+    assert factor(np.zeros((0, 0)), np.zeros(0, np.int64))
+    assert solve(np.zeros((0, 0)), np.zeros(0, np.int64), np.zeros(0)).shape == (0,)
 
 
 def test_put_copies_into_place_and_nothing_else():

@@ -659,7 +659,9 @@ class CoupledSystem:
 
         Formed through the fleets (:meth:`fleets`), the kernels the time loop runs anyway,
         so a first run compiles no per-vehicle kernel for it; :meth:`initial_state_by_vehicle`
-        is the same arithmetic vehicle by vehicle (the tests compare the two)."""
+        is the same arithmetic vehicle by vehicle (the tests compare the two). The bridge is
+        at rest, so its damping (``bridge_damping``, used by the per-vehicle form) adds
+        nothing here."""
         u = np.zeros(self.size)
         v = np.zeros(self.size)
         fleets = self.fleets()
@@ -703,7 +705,7 @@ class CoupledSystem:
         rb = rhs[: self.nb]
         if np.any(rb != 0.0) or mass_blocks:
             Mfull = sp.csc_matrix(self.Mb)
-            if mass_blocks:   # summed as COO triplets (a LIL copy of a large deck took 0.1 s)
+            if mass_blocks:   # summed as COO triplets (a LIL copy of a large deck: tens of ms)
                 rows = np.concatenate([np.repeat(d, len(d)) for d, _ in mass_blocks])
                 cols = np.concatenate([np.tile(d, len(d)) for d, _ in mass_blocks])
                 vals = np.concatenate([np.asarray(Mc, float).ravel() for _, Mc in mass_blocks])

@@ -1041,10 +1041,68 @@ def _lf_times(Lf, wk):  # pragma: no cover - compiled
     return w
 
 
+@njit(cache=True)
+def _lu_factor_loops(A, piv):  # pragma: no cover - compiled
+    """A = P L U in place (Gaussian elimination with partial pivoting by loops, row-major; the
+    row exchanges in ``piv``). Returns False at a zero or non-finite pivot (the matrix is
+    singular to working precision), leaving A partly factorised. The overlapped step's LU
+    where numba's helper library has no dgetrf (and the benchmark's "before")."""
+    n = A.shape[0]
+    for k in range(n):
+        p = k
+        big = abs(A[k, k])
+        for i in range(k + 1, n):
+            v = abs(A[i, k])
+            if v > big:
+                big = v
+                p = i
+        piv[k] = p
+        if not (big > 0.0 and big < np.inf):
+            return False
+        if p != k:
+            for j in range(n):
+                t = A[k, j]
+                A[k, j] = A[p, j]
+                A[p, j] = t
+        d = A[k, k]
+        for i in range(k + 1, n):
+            f = A[i, k] / d
+            A[i, k] = f
+            if f != 0.0:
+                for j in range(k + 1, n):
+                    A[i, j] -= f * A[k, j]
+    return True
+
+
+@njit(cache=True)
+def _lu_solve_loops(LU, piv, b):  # pragma: no cover - compiled
+    """x of A x = b from :func:`_lu_factor_loops`'s LU and ``piv`` (b is left unchanged)."""
+    n = LU.shape[0]
+    x = b.copy()
+    for k in range(n):
+        p = piv[k]
+        if p != k:
+            t = x[k]
+            x[k] = x[p]
+            x[p] = t
+    for i in range(n):
+        acc = x[i]
+        for j in range(i):
+            acc -= LU[i, j] * x[j]
+        x[i] = acc
+    for i in range(n - 1, -1, -1):
+        acc = x[i]
+        for j in range(i + 1, n):
+            acc -= LU[i, j] * x[j]
+        x[i] = acc / LU[i, i]
+    return x
+
+
 # LAPACK's dgetrf through numba's helper library, as _dense_solve calls dgesv: the overlapped
 # step factorises its Woodbury matrix inside one of its two tasks and solves with it later, so
 # it needs the factors (not a solve) and a status it can act on (not an exception). With 100
-# contacts LAPACK takes 84 µs where elimination by loops took 308 µs (docs/performance.md).
+# contacts LAPACK takes about a quarter of the loops' time (docs/performance.md, "Many
+# vehicles on one deck").
 try:
     _xxgetrf = _nbtypes.ExternalFunction("numba_xxgetrf", _nbtypes.intc(
         _nbtypes.char, _nbtypes.intp, _nbtypes.intp, _nbtypes.CPointer(_nbtypes.float64),
@@ -1103,64 +1161,8 @@ if _xxgetrf is not None:
                 x[i] = x[p]
                 x[p] = t
         return x
-else:  # pragma: no cover - another numba: Gaussian elimination by loops
-    @njit(cache=True)
-    def _lu_factor(A, piv):  # pragma: no cover - another numba
-        """A = P L U in place (Gaussian elimination with partial pivoting, row-major; the row
-        exchanges in ``piv``). Returns False at a zero or non-finite pivot (the matrix is singular
-        to working precision), leaving A partly factorised. Used where a LAPACK call must not
-        raise: inside the overlapped step (``fused``), whose caller then takes the serial path."""
-        n = A.shape[0]
-        for k in range(n):
-            p = k
-            big = abs(A[k, k])
-            for i in range(k + 1, n):
-                v = abs(A[i, k])
-                if v > big:
-                    big = v
-                    p = i
-            piv[k] = p
-            if not (big > 0.0 and big < np.inf):
-                return False
-            if p != k:
-                for j in range(n):
-                    t = A[k, j]
-                    A[k, j] = A[p, j]
-                    A[p, j] = t
-            d = A[k, k]
-            for i in range(k + 1, n):
-                f = A[i, k] / d
-                A[i, k] = f
-                if f != 0.0:
-                    for j in range(k + 1, n):
-                        A[i, j] -= f * A[k, j]
-        return True
-
-
-    @njit(cache=True)
-    def _lu_solve(LU, piv, b):  # pragma: no cover - another numba
-        """x of A x = b from :func:`_lu_factor`'s LU and ``piv`` (b is left unchanged)."""
-        n = LU.shape[0]
-        x = b.copy()
-        for k in range(n):
-            p = piv[k]
-            if p != k:
-                t = x[k]
-                x[k] = x[p]
-                x[p] = t
-        for i in range(n):
-            acc = x[i]
-            for j in range(i):
-                acc -= LU[i, j] * x[j]
-            x[i] = acc
-        for i in range(n - 1, -1, -1):
-            acc = x[i]
-            for j in range(i + 1, n):
-                acc -= LU[i, j] * x[j]
-            x[i] = acc / LU[i, i]
-        return x
-
-
+else:  # pragma: no cover - another numba
+    _lu_factor, _lu_solve = _lu_factor_loops, _lu_solve_loops
 
 
 @njit(cache=True)
