@@ -42,10 +42,9 @@ import numpy as np                                               # noqa: E402
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from solve_bench import grillage_yaml, scenario_for              # noqa: E402
+from solve_bench import bridge_alone_step, grillage_yaml, scenario_for   # noqa: E402
 from vbgen.coupled.coupling import CoupledSystem, run            # noqa: E402
 from vbgen.solve import solvers                                  # noqa: E402
-from vbgen.solve.integrators import HistoryProducts, State       # noqa: E402
 from vbgen.study.scenario import load_scenario                   # noqa: E402
 
 N_STATIONS = 334
@@ -98,22 +97,7 @@ def coupled_step(sc, n: int) -> tuple[float, dict]:
 
 def alone_step(sc, factor, n: int) -> float:
     """Seconds per bridge-alone Wilson-θ step with the coupled run's factorisation."""
-    br, integ = sc.bridge, sc.integrator
-    products = HistoryProducts(br.M, br.C)
-    load = np.ones(br.ndof)
-    rb, work, x = np.empty(br.ndof), np.empty(br.ndof), np.empty(br.ndof)
-    walls = []
-    for steps in (max(n // 3, 1), n):
-        st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
-        t0 = time.perf_counter()
-        for _ in range(steps):
-            hM, hC, _ = integ.history(st)
-            products(hM, hC, out=rb)
-            rb += load
-            factor.solve(rb, out=x, work=work)
-            st = integ.update(st, x)
-        walls.append(time.perf_counter() - t0)
-    return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)
+    return bridge_alone_step(sc.bridge, sc.integrator, factor, n, np.ones(sc.bridge.ndof))
 
 
 def pieces(sc) -> dict:

@@ -88,6 +88,29 @@ def scenario_for(bridge: str, vehicles: list[dict], dt: float, n_steps: int, rou
     return sc
 
 
+def bridge_alone_step(br, integ, factor, n: int, load, products=None) -> float:
+    """Seconds per bridge-alone step of ``integ`` (history, M·hM + C·hC, + load, one solve with
+    ``factor``, update): the difference of a run of n steps and one of n // 3 steps, over the
+    extra steps, timed like the coupled step's loop."""
+    products = products or HistoryProducts(br.M, br.C)   # as the coupled loop forms them
+    # the right-hand side, the forward half and x in reused buffers, as the coupled step keeps
+    # its own (fresh 80 kB arrays per step cost page faults in some heap states, which would
+    # slow this loop and flatter the ratio)
+    rb, c, x = np.empty(br.ndof), np.empty(br.ndof), np.empty(br.ndof)
+    walls = []
+    for steps in (max(n // 3, 1), n):
+        st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
+        t0 = time.perf_counter()
+        for _ in range(steps):
+            hM, hC, _ = integ.history(st)
+            products(hM, hC, out=rb)
+            rb += load
+            factor.solve(rb, out=x, work=c)
+            st = integ.update(st, x)
+        walls.append(time.perf_counter() - t0)
+    return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)
+
+
 def measure(sc_dict, base, n_ref, n_fast):
     """Per-step times of (a) and (b) (whole time loop), the bridge-alone step, the ceiling and
     the kernel share."""
@@ -155,22 +178,7 @@ def measure(sc_dict, base, n_ref, n_fast):
     P = rhs * 1e3
 
     def alone_time(factor, n):
-        # the right-hand side, the forward half and x in reused buffers, as the coupled
-        # step keeps its own (fresh 80 kB arrays per step cost page faults in some heap
-        # states, which would slow this loop and flatter the ratio)
-        rb, c, x = np.empty(br.ndof), np.empty(br.ndof), np.empty(br.ndof)
-        walls = []
-        for steps in (max(n // 3, 1), n):
-            st = State(0.0, np.zeros(br.ndof), np.zeros(br.ndof), np.zeros(br.ndof))
-            t0 = time.perf_counter()
-            for _ in range(steps):
-                hM, hC, _ = integ.history(st)
-                products(hM, hC, out=rb)
-                rb += P
-                factor.solve(rb, out=x, work=c)
-                st = integ.update(st, x)
-            walls.append(time.perf_counter() - t0)
-        return (walls[1] - walls[0]) / max(n - max(n // 3, 1), 1)
+        return bridge_alone_step(br, integ, factor, n, P, products)
 
     out["t_ref"], _, _ = step_time("reference", n_ref)
     # (b) and the bridge alone alternately, three times each: the medians are reported, and
