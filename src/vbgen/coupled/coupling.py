@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "bac4654ee1743e7c5a5abf1a0d746e9052e5b4552b51460c80220b5db08169ed"
+DEPENDENCIES_SHA256 = "c21383ba6e2480a4bde3ce491bb2f5f10a18c694099ec3f066dbd6396709a9d5"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -711,7 +711,7 @@ class CoupledSystem:
                 vals = np.concatenate([np.asarray(Mc, float).ravel() for _, Mc in mass_blocks])
                 Mfull = Mfull + sp.csc_matrix((vals, (rows, cols)), shape=Mfull.shape)
             try:
-                lu = spla.splu(sp.csc_matrix(Mfull))
+                lu = spla.splu(Mfull)
                 a[: self.nb] = lu.solve(rb)
             except RuntimeError as exc:
                 raise SimulationError(

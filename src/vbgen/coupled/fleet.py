@@ -134,6 +134,23 @@ _GAPS = np.array([701, 301, 132, 57, 23, 10, 4, 1], np.int64)
 
 
 @njit(cache=True)
+def _sorted_copy(a):  # pragma: no cover - compiled
+    """np.sort(a) for a short 1-D array, by Shell sort: numba compiles np.sort for about 2 s
+    per process, this in a fraction of that, and for a few hundred entries it is as fast."""
+    out = a.copy()
+    n = out.shape[0]
+    for g in _GAPS:
+        for i in range(g, n):
+            v = out[i]
+            j = i
+            while j >= g and out[j - g] > v:
+                out[j] = out[j - g]
+                j -= g
+            out[j] = v
+    return out
+
+
+@njit(cache=True)
 def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_speeds, dofs,
                dofs_e, shapes, profile, s, speeds):  # pragma: no cover - compiled
     """Slot k of a part (the fleet of one lane) into slot k of the fleet over several lanes:
@@ -156,23 +173,6 @@ def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_spee
     for a in range(vidx.shape[0]):
         speeds[0, k, vidx[a]] = p_speeds[0, k, a]
         speeds[1, k, vidx[a]] = p_speeds[1, k, a]
-
-
-@njit(cache=True)
-def _sorted_copy(a):  # pragma: no cover - compiled
-    """np.sort(a) for a short 1-D array, by Shell sort: numba compiles np.sort for about 2 s
-    per process, this in a fraction of that, and for a few hundred entries it is as fast."""
-    out = a.copy()
-    n = out.shape[0]
-    for g in _GAPS:
-        for i in range(g, n):
-            v = out[i]
-            j = i
-            while j >= g and out[j - g] > v:
-                out[j] = out[j - g]
-                j -= g
-            out[j] = v
-    return out
 
 
 @njit(cache=True)

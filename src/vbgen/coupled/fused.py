@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "f6a9a18bfd00113be6b93ce3e586dde0d5865abe0a2d70b1ec3255d6a3b584a7"
+DEPENDENCIES_SHA256 = "de8e8c99854fb8071392c703c41178dbc5f0b799127732d422cc9e13d9d8513a"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
