@@ -9,9 +9,12 @@ round runs, alternated:
 
 * the command ``vbgen simulate SCENARIO -o OUT`` in a new process: its wall time, and from its
   summary.json the time loop and the scenario's reading;
+* the same command ending with Python's own exit (its teardown of every module) instead of
+  the console script's quick exit;
 * the same in one new Python process, stage by stage: the imports, ``vbgen.simulate`` (the
   scenario, the set-up, the loop, the dataset), then writing summary.json, response.nc and the
-  inputs without the plots, then the plots.
+  inputs without the plots, then the plots; what the process took besides these (Python's
+  start and exit) is "the rest".
 
 It prints the medians; the target is a process at most 1 s longer than its time loop.
 docs/performance.md, "Fixed costs of a run".
@@ -21,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -70,11 +74,22 @@ def stages(scenario: str, out: str) -> dict:
             "loop": timers["loop"], "data files": t3 - t2, "plots": t4 - t3}
 
 
-def command(scenario: Path, out: Path) -> dict:
+#: The same command with Python's own exit (its teardown of every module) instead of the
+#: console script's quick one (vbgen.cli.console_main): the "before" of that change.
+NORMAL_EXIT = "import sys; from vbgen.cli import main; sys.argv[0] = 'vbgen'; sys.exit(main())"
+
+#: The children's environment: Python's byte-code cache on, as a user's shell has it (some
+#: CI machines turn it off with PYTHONDONTWRITEBYTECODE, and every import then compiles
+#: vbgen's sources again: a few tenths of a second that no user pays).
+ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+
+
+def command(scenario: Path, out: Path, quick_exit: bool = True) -> dict:
     """`vbgen simulate` in a new process: its wall time, loop and scenario times."""
+    start = ["-m", "vbgen"] if quick_exit else ["-c", NORMAL_EXIT]
     t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-m", "vbgen", "simulate", str(scenario), "-o", str(out),
-                    "--no-progress"], check=True, capture_output=True, text=True)
+    subprocess.run([sys.executable, *start, "simulate", str(scenario), "-o", str(out),
+                    "--no-progress"], check=True, capture_output=True, text=True, env=ENV)
     wall = time.perf_counter() - t0
     timers = json.loads((out / "summary.json").read_text(encoding="utf-8"))["timers"]
     return {"process": wall, "loop": timers["loop"], "scenario": timers["scenario"]}
@@ -92,17 +107,27 @@ def main(argv=None) -> int:
         folder = Path(tmp)
         scenario = write_case(folder)
         command(scenario, folder / "warm-up")          # numba's cache filled, not timed
-        cli, staged = [], []
+        cli, normal, staged = [], [], []
         for r in range(args.repeat):
             cli.append(command(scenario, folder / f"cli-{r}"))
+            normal.append(command(scenario, folder / f"normal-{r}", quick_exit=False))
+            t0 = time.perf_counter()
             out = subprocess.run([sys.executable, __file__, "--child", str(scenario),
                                   str(folder / f"staged-{r}")], check=True, capture_output=True,
-                                 text=True).stdout
+                                 text=True, env=ENV).stdout
+            wall = time.perf_counter() - t0
             staged.append(json.loads(out.strip().splitlines()[-1]))
+            staged[-1]["the rest: start, exit"] = wall - sum(
+                staged[-1][k] for k in ("imports", "simulate", "data files", "plots"))
     med = {k: statistics.median(c[k] for c in cli) for k in cli[0]}
     print(f"`vbgen simulate` of the deck's case (b), {args.repeat} rounds (medians):")
     print(f"  process {med['process']:.2f} s, time loop {med['loop']:.2f} s: "
           f"{med['process'] - med['loop']:.2f} s over the loop (target: at most 1 s)")
+    over = [c["process"] - c["loop"] for c in cli]
+    over_normal = [c["process"] - c["loop"] for c in normal]
+    print("  over the loop, each round: " + ", ".join(f"{v:.2f}" for v in over)
+          + " s; with Python's own exit instead of the quick one (alternated): "
+          + ", ".join(f"{v:.2f}" for v in over_normal) + " s")
     print("\n| stage | median (s) | rounds (s) |")
     print("|---|---|---|")
     for key in staged[0]:

@@ -15,6 +15,6 @@ if (not sys.flags.safe_path and sys.path
         and os.path.realpath(sys.path[0] or os.curdir) == os.path.realpath(os.getcwd())):
     del sys.path[0]
 
-from vbgen.cli import main  # imported only once the path is safe
+from vbgen.cli import console_main  # imported only once the path is safe
 
-sys.exit(main())
+console_main()

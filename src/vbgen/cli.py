@@ -179,5 +179,34 @@ def _run(args) -> int:
         return 130
 
 
+def console_main() -> None:
+    """The ``vbgen`` console script and ``python -m vbgen``: :func:`main`, then the process
+    ends with its exit status without the interpreter's teardown.
+
+    When a command returns, everything it wrote is closed: files are written whole and renamed
+    into place, the NetCDF file is closed by xarray. What a normal exit does after that is tear
+    down every module and free the heap (numba's compiled code, matplotlib, xarray): about 1 s
+    after a run of the time loop (docs/performance.md, "Fixed costs of a run"), longer than
+    some runs. So the ``atexit`` handlers run (logging's flush among them), stdout and stderr
+    are flushed, and ``os._exit`` ends the process, as mypy does for the same reason. With a
+    thread other than daemons still running, the exit is the normal one, which waits for it.
+    ``main`` itself, which tests and scripts call in their own process, never exits.
+    """
+    status = main()
+    if any(t.is_alive() and not t.daemon for t in threading.enumerate()
+           if t is not threading.main_thread()):
+        sys.exit(status)
+    import atexit
+
+    atexit._run_exitfuncs()
+    for stream in (sys.stdout, sys.stderr):
+        try:
+            if stream is not None:
+                stream.flush()
+        except (OSError, ValueError):   # a closed pipe (``vbgen ... | head``) or stream
+            status = status or 120        # what Python's own exit gives a failed flush
+    os._exit(status)
+
+
 if __name__ == "__main__":  # pragma: no cover
-    sys.exit(main())
+    console_main()
