@@ -5,7 +5,8 @@
 
 Runs ``vbgen.simulate`` on the scenario in a fresh process with an empty numba cache (a new
 ``NUMBA_CACHE_DIR``, so nothing compiled before is found and nothing of the project's cache is
-touched), listens to numba's compile events and prints the run's wall time, the compilation's
+touched), listens to numba's compile events and prints the run's wall time and CPU time (on
+a shared virtual machine the CPU time leaves out what other guests took), the compilation's
 share of it, and the compiled functions by their exclusive time (their own compilation, the
 functions they call excluded) and inclusive time (with them), and how much of the compiling
 was LLVM's (numba's ``numba:llvm_lock`` events). docs/performance.md, "Cold start: where the
@@ -68,12 +69,12 @@ def profile(scenario: str) -> dict:
 
     event.register("numba:compile", Listener())
     event.register("numba:llvm_lock", LLVMListener())
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     from vbgen import simulate
     simulate(scenario, progress=False)
-    wall = time.perf_counter() - t0
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
     rows = sorted(exclusive, key=exclusive.get, reverse=True)
-    return {"wall": wall, "compile": sum(exclusive.values()), "functions": len(rows),
+    return {"wall": wall, "cpu": cpu, "compile": sum(exclusive.values()), "functions": len(rows),
             "llvm": llvm["seconds"],
             "rows": [(n, exclusive[n], inclusive[n], counts[n]) for n in rows]}
 
@@ -92,7 +93,8 @@ def main(argv=None) -> int:
         out = subprocess.run([sys.executable, __file__, "--child", args.scenario], env=env,
                              check=True, capture_output=True, text=True)
     r = json.loads(out.stdout.strip().splitlines()[-1])
-    print(f"{args.scenario}: first run {r['wall']:.1f} s, of it numba compiling "
+    print(f"{args.scenario}: first run {r['wall']:.1f} s ({r['cpu']:.1f} s of CPU), of it "
+          f"numba compiling "
           f"{r['compile']:.1f} s in {r['functions']} functions, of it {r['llvm']:.1f} s in "
           f"LLVM (optimising and emitting machine code; the rest is numba's typing and lowering)")
     print()

@@ -1,6 +1,7 @@
 """What numba takes to compile one construct: the cold start's building blocks (issue 17).
 
     python benchmarks/numba_construct_bench.py [--repeat N]
+    python benchmarks/numba_construct_bench.py --wrapper [--repeat N]
 
 Each construct is the body of a small kernel compiled in a new process of its own (so nothing
 numba compiled for another construct is reused), after a trivial kernel has been compiled
@@ -8,6 +9,12 @@ there (numba's own start-up is not counted). It prints the first compile of each
 the rounds, and the difference from the trivial kernel's. docs/performance.md ("Cold start")
 uses the table to say which constructs vbgen's kernels avoid: on the 2-core machine a slice
 assignment of an array (``x[a:b] = y``) costs seconds, a loop that does the same nothing.
+
+``--wrapper``: the Python wrapper numba compiles with a kernel. A kernel of n array arguments
+(1-D, 2-D and 3-D in turn) with an empty body is compiled as the callee of a kernel of three
+arguments, with its wrapper and without (``no_cpython_wrapper=True``), alternated; the
+difference is what the wrapper costs a kernel that only other kernels call
+(docs/architecture.md, "Kernels only kernels call").
 """
 
 from __future__ import annotations
@@ -56,13 +63,61 @@ def _child(name: str) -> None:
     print(f"{time.perf_counter() - t0:.4f}")
 
 
+#: Argument counts of the ``--wrapper`` kernels.
+WRAPPER_ARGS = (3, 13, 39)
+
+
+def _wrapper_child(n: int, wrapper: bool) -> None:
+    import time
+
+    import numba
+    import numpy as np
+
+    arrays = (np.zeros(3), np.zeros((3, 3)), np.zeros((3, 3, 3)))
+    numba.njit(lambda a: a[0])(arrays[0])        # numba's own start-up, not counted
+    names = [f"a{i}" for i in range(n)]
+    ns = {"numba": numba}
+    exec(f"def callee({', '.join(names)}):\n    return a0[0]\n", ns)  # noqa: S102 - our text
+    ns["callee"] = numba.njit(no_cpython_wrapper=not wrapper)(ns["callee"])
+    args = ", ".join("xyz"[i % 3] for i in range(n))
+    exec(f"def caller(x, y, z):\n    return callee({args})\n", ns)  # noqa: S102 - our text
+    caller = numba.njit(ns["caller"])
+    t0 = time.perf_counter()
+    caller(*arrays)
+    print(f"{time.perf_counter() - t0:.4f}")
+
+
+def _wrapper_table(repeat: int) -> None:
+    best = {(n, w): float("inf") for n in WRAPPER_ARGS for w in (True, False)}
+    for _ in range(repeat):
+        for key in best:
+            out = subprocess.run([sys.executable, __file__, "--wrapper-child", str(key[0]),
+                                  str(int(key[1]))], check=True, capture_output=True,
+                                 text=True).stdout
+            best[key] = min(best[key], float(out.strip().splitlines()[-1]))
+    print("| callee's array arguments | with its wrapper (s) | without (s) | the wrapper (s) |")
+    print("|---|---|---|---|")
+    for n in WRAPPER_ARGS:
+        print(f"| {n} | {best[n, True]:.2f} | {best[n, False]:.2f} | "
+              f"{best[n, True] - best[n, False]:+.2f} |")
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeat", type=int, default=2, help="rounds (default 2)")
+    ap.add_argument("--wrapper", action="store_true",
+                    help="what the Python wrapper costs a kernel's compile")
     ap.add_argument("--child", help=argparse.SUPPRESS)
+    ap.add_argument("--wrapper-child", nargs=2, type=int, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         _child(args.child)
+        return 0
+    if args.wrapper_child:
+        _wrapper_child(args.wrapper_child[0], bool(args.wrapper_child[1]))
+        return 0
+    if args.wrapper:
+        _wrapper_table(args.repeat)
         return 0
     best = {name: float("inf") for name in CONSTRUCTS}
     for _ in range(args.repeat):                 # rounds alternate the constructs

@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "3a0f2718760ce4897992632d1b0cec2a638a7504f1da51be6a2b62000a697dcd"
+DEPENDENCIES_SHA256 = "2c89a1e08dfcc85d7238539abd732d1e0ce4f29a766efbbe530dc539cb56162a"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

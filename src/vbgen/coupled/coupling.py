@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "c21383ba6e2480a4bde3ce491bb2f5f10a18c694099ec3f066dbd6396709a9d5"
+DEPENDENCIES_SHA256 = "359125621309821506563996d806c21ba92cda9945c89e48407f3ecaef342364"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -174,7 +174,9 @@ class VehicleStep:
     L: np.ndarray | None = None   # (m, k) scattered Nᵀ of the k contacts on the bridge
 
 
-@njit(cache=_CACHE)
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _scatter(dofs, loc, cc_pairs, vc_pairs, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
              M, C, K, Cbv, Kbv, Cvb, Kvb, pbl):  # pragma: no cover - compiled
     """Scatter the stamp's pair-structured outputs onto the local dense blocks.
@@ -1173,7 +1175,7 @@ def divergence_limits(system: CoupledSystem, dt: float, size_limit: float | None
     return L, VELOCITY_MARGIN * L / dt, ACCELERATION_MARGIN * L / (dt * dt)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _below(x, lim):  # pragma: no cover - compiled
     """True when |x_i| ≤ lim for every entry (False for a NaN: it fails the comparison). An
     integer OR over the entries without a branch, which the compiler vectorises."""

@@ -31,7 +31,9 @@ from ..solve.solvers import CouplingBlock, PackedBlocks
 __all__ = ["Fleet"]
 
 
-@njit(cache=True)
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
+@njit(cache=True, no_cpython_wrapper=True)
 def _contact_kinematics(dofs, N, dN, d2N, r, dr, d2r, u, a, xu, xv, xa, c0, nc):  # pragma: no cover
     """Z, Ż, Z̈ of contacts c0 … c0+nc−1 (eqs. 25–28): the bridge displacement, velocity and
     acceleration at the contact through N, N′, N″ at speed u and acceleration a, plus the
@@ -175,7 +177,7 @@ def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_spee
         speeds[1, k, vidx[a]] = p_speeds[1, k, a]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
     """Every vehicle's touched bridge DOFs, sorted and unique per vehicle, concatenated in
     vehicle order: (U, mstart, kc) with vehicle i's DOFs at U[mstart[i]:mstart[i+1]] and kc[i]
@@ -232,7 +234,7 @@ def _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, 
 # cursors into ``vals`` that run across vehicles; sub-kernels would each take a dozen of them
 # and hand the cursors back. One loop body also keeps every sum visibly in the
 # order of the per-vehicle NumPy path it must equal (tests/coupled/test_loop_overhead.py).
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _fleet_step_at(U, mstart, kc, coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv,
                    cvb, kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
                    cK, skip_k, voff, hK, hC, hM, out, P):  # pragma: no cover - compiled
@@ -425,7 +427,7 @@ def _fleet_forces(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, 
     return n_new
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _fleet_force_values(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, voff, nvs, Fst,
                         Kvc, Cvc, kvoff, Kcc, Ccc, kcoff, Mc, F):  # pragma: no cover - compiled
     """The forces of :func:`_fleet_forces` into F, nothing else."""
@@ -448,7 +450,7 @@ def _fleet_force_values(coff, dofs, N, dN, d2N, r, dr, d2r, uv, av, xu, xv, xa, 
             F[c0 + j] = acc + Mc[c0 + j] * Zdd[j]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _wilson_rate(i, x, u0, v0, a0, T, vt, at):  # pragma: no cover - compiled
     """Wilson-θ's velocity and acceleration at τ = t + T of DOF i, from u(τ) = x[i]:
     u̇(τ) = 3/T·(x − u) − 2v − T/2·a, ü(τ) = 6/T²·(x − u) − 6/T·v − 2a."""
@@ -457,7 +459,7 @@ def _wilson_rate(i, x, u0, v0, a0, T, vt, at):  # pragma: no cover - compiled
     at[i] = 6.0 / (T * T) * du - 6.0 / T * v0[i] - 2.0 * a0[i]
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _fleet_forces_wilson(ints, floats, dofs2, shapes, profile, speeds, k, x, u0, v0, a0, T,
                          rates, F):  # pragma: no cover - compiled
     """:func:`_fleet_force_values` at a Wilson-θ step's collocation time τ = t + T, from slot k

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "de8e8c99854fb8071392c703c41178dbc5f0b799127732d422cc9e13d9d8513a"
+DEPENDENCIES_SHA256 = "6768a34307c1ae8b48129a435dc9678cd6a72b1c1800349701fec4b9730be10e"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -57,7 +57,9 @@ _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 OK, NON_FINITE, EXTEND = 0, 1, 2
 
 
-@njit(cache=_CACHE)
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _active_vehicles(meta, vidx, m_sz, k_sz):  # pragma: no cover - compiled
     """The vehicles on the deck (meta[i, 0] > 0, as ``_fleet_step`` writes it): their index,
     touched DOFs and contacts into the first entries of vidx, m_sz, k_sz; returns how many."""
@@ -157,7 +159,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
 # one after the other: the same arithmetic, so the same numbers.
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _bridge_task(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc, rows, U2, z,
                  yA, products, Mp, Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, hM, hC,
                  hK):  # pragma: no cover - compiled
@@ -182,7 +184,7 @@ def _bridge_task(P, out, wload, nb, rA, Lp, Li, Lx, pr, c, Up, Ui, Ux, diag, pc,
 # is copied into the caller's preallocated ``ws_*`` workspaces here, and a failure comes back as
 # a status (NON_FINITE, a zero pivot) for the serial step to take, not as an exception raised
 # inside the thread.
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _vehicle_task(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
                   pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
                   voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, G, U2,
@@ -404,7 +406,7 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
     return OK, U, vals
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _lookahead(t_next, kin, look):  # pragma: no cover - compiled
     """The fleet's kinematics at t_next into slot 0 (:func:`_fleet_kinematics`), or −1 when
     ``kin`` is None (numba prunes the call for a None argument) or ``look`` is False (the last
@@ -416,7 +418,7 @@ def _lookahead(t_next, kin, look):  # pragma: no cover - compiled
     return _fleet_kinematics(t_next, 0, *kin)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _prepare_next(t_next, kin, look, coff, dofs_e, where, pos, G, pre_n, pre_Uf, pre_mstart,
                   pre_kc, pre_U2, pre_pU, pre_Gu):  # pragma: no cover - compiled
     """The next step's kinematics (:func:`_lookahead`) and what follows from them alone: its
@@ -466,7 +468,7 @@ def _two_tail(Lp, Li, Lx, pr, c, cols, U2, w, z, Up, Ui, Ux, diag, pc, x, nb, ai
                                      pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU, pre_Gu)
 
 
-@njit(cache=_CACHE)
+@njit(cache=_CACHE, no_cpython_wrapper=True)
 def _update_reach(U, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach, rows,
                   nreach):  # pragma: no cover - compiled
     """The reach of the touched DOFs U (ascending in ``reach``, descending in ``rows``, its

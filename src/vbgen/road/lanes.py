@@ -219,7 +219,9 @@ class Lane:
         return (N * u).sum(1), (dN * u).sum(1), (d2N * u).sum(1)
 
 
-@njit(cache=True)
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
+@njit(cache=True, no_cpython_wrapper=True)
 def _bracket(yc, gy):  # pragma: no cover - compiled
     """The girder lines (ga, gb) that bracket the lateral position yc and the weight of ga
     (linear in y); one line (ga = gb, weight 1) beyond the outermost ones or on a single line."""
@@ -235,7 +237,7 @@ def _bracket(yc, gy):  # pragma: no cover - compiled
     return ga, gb, (gy[gb] - yc) / (gy[gb] - gy[ga])
 
 
-@njit(cache=True)
+@njit(cache=True, no_cpython_wrapper=True)
 def _segment(xg, lo, hi, st, ln):  # pragma: no cover - compiled
     """(segment, ξ) of distance xg along a girder line whose segments are lo..hi−1: the last
     station ≤ xg (binary search), ξ clamped to the girder's ends."""

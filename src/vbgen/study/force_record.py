@@ -262,7 +262,9 @@ def _static_scatter(dofs, N, fst, f, mark, touched, m):  # pragma: no cover - co
     return m
 
 
-@njit(cache=True)
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
+@njit(cache=True, no_cpython_wrapper=True)
 def _static_apply(W, f, mark, touched, m, dead, out):  # pragma: no cover - compiled
     """out = dead + Σ over the touched DOFs d of f[d]·W[d] (W = K⁻¹ R_uᵀ: the static
     companion R_u·K⁻¹·f without forming K⁻¹ f); f and mark reset to zero on the way."""
