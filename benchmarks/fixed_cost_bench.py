@@ -11,6 +11,7 @@ round runs, alternated:
   summary.json the time loop and the scenario's reading;
 * the same command ending with Python's own exit (its teardown of every module) instead of
   the console script's quick exit;
+* the same command with ``--no-plots`` (the data files alone);
 * the same in one new Python process, stage by stage: the imports, ``vbgen.simulate`` (the
   scenario, the set-up, the loop, the dataset), then writing summary.json, response.nc and the
   inputs without the plots, then the plots; what the process took besides these (Python's
@@ -84,12 +85,14 @@ NORMAL_EXIT = "import sys; from vbgen.cli import main; sys.argv[0] = 'vbgen'; sy
 ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
-def command(scenario: Path, out: Path, quick_exit: bool = True) -> dict:
-    """`vbgen simulate` in a new process: its wall time, loop and scenario times."""
+def command(scenario: Path, out: Path, quick_exit: bool = True, *options: str) -> dict:
+    """`vbgen simulate` (with ``options``) in a new process: its wall time, loop and scenario
+    times."""
     start = ["-m", "vbgen"] if quick_exit else ["-c", NORMAL_EXIT]
     t0 = time.perf_counter()
     subprocess.run([sys.executable, *start, "simulate", str(scenario), "-o", str(out),
-                    "--no-progress"], check=True, capture_output=True, text=True, env=ENV)
+                    "--no-progress", *options], check=True, capture_output=True, text=True,
+                   env=ENV)
     wall = time.perf_counter() - t0
     timers = json.loads((out / "summary.json").read_text(encoding="utf-8"))["timers"]
     return {"process": wall, "loop": timers["loop"], "scenario": timers["scenario"]}
@@ -107,10 +110,11 @@ def main(argv=None) -> int:
         folder = Path(tmp)
         scenario = write_case(folder)
         command(scenario, folder / "warm-up")          # numba's cache filled, not timed
-        cli, normal, staged = [], [], []
+        cli, normal, plain, staged = [], [], [], []
         for r in range(args.repeat):
             cli.append(command(scenario, folder / f"cli-{r}"))
-            normal.append(command(scenario, folder / f"normal-{r}", quick_exit=False))
+            normal.append(command(scenario, folder / f"normal-{r}", False))
+            plain.append(command(scenario, folder / f"plain-{r}", True, "--no-plots"))
             t0 = time.perf_counter()
             out = subprocess.run([sys.executable, __file__, "--child", str(scenario),
                                   str(folder / f"staged-{r}")], check=True, capture_output=True,
@@ -128,6 +132,9 @@ def main(argv=None) -> int:
     print("  over the loop, each round: " + ", ".join(f"{v:.2f}" for v in over)
           + " s; with Python's own exit instead of the quick one (alternated): "
           + ", ".join(f"{v:.2f}" for v in over_normal) + " s")
+    over_plain = [c["process"] - c["loop"] for c in plain]
+    print("  with --no-plots (alternated): " + ", ".join(f"{v:.2f}" for v in over_plain)
+          + " s over the loop")
     print("\n| stage | median (s) | rounds (s) |")
     print("|---|---|---|")
     for key in staged[0]:

@@ -99,6 +99,34 @@ def test_writing_a_run_leaves_the_backend_as_it_was(tmp_path):
         matplotlib.use(before)
 
 
+def test_no_plots_writes_the_data_alone_and_the_plots_can_be_drawn_later(tmp_path, capsys):
+    """``vbgen simulate --no-plots``: every file of the default run but the PNGs; then the
+    plots drawn from its response.nc as docs/plots.md says are the default run's, byte for
+    byte."""
+    from vbgen.cli import main
+    from vbgen.study.plots import write_plots
+
+    scenario = str(SM / "scenario.yaml")
+    assert main(["simulate", scenario, "-o", str(tmp_path / "plain"), "--no-plots",
+                 "--no-progress"]) == 0
+    assert "and 0 plot(s)" in capsys.readouterr().out
+    assert main(["simulate", scenario, "-o", str(tmp_path / "full"), "--no-progress"]) == 0
+    said = capsys.readouterr().out
+
+    def files(folder):
+        return sorted(str(f.relative_to(folder)) for f in folder.rglob("*") if f.is_file())
+
+    plain, full = files(tmp_path / "plain"), files(tmp_path / "full")
+    pngs = [f for f in full if f.endswith(".png")]
+    assert pngs and f"and {len(pngs)} plot(s)" in said
+    assert plain == [f for f in full if not f.endswith(".png")]
+    with xr.open_dataset(tmp_path / "plain" / "response.nc") as ds:
+        drawn = write_plots(ds, tmp_path / "later")
+    assert sorted(p.name for p in drawn) == pngs
+    for name in pngs:
+        assert (tmp_path / "later" / name).read_bytes() == (tmp_path / "full" / name).read_bytes()
+
+
 # -- units --------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("udunits, shown", [

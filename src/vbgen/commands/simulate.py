@@ -1,10 +1,10 @@
 """Run a coupled vehicle–bridge simulation of a scenario file and write the response.
 
-    vbgen simulate SCENARIO.yaml -o/--outdir OUTDIR [--solver fast|reference|modal]
+    vbgen simulate SCENARIO.yaml -o/--outdir OUTDIR [--solver fast|reference|modal] [--no-plots]
 
 Writes OUTDIR/summary.json (maximum of every output with units, impact factors of eq. 37),
-OUTDIR/response.nc (every time history, NetCDF via xarray) and PNG plots. Scenario format:
-docs/scenario-format.md.
+OUTDIR/response.nc (every time history, NetCDF via xarray) and PNG plots (none with
+--no-plots). Scenario format: docs/scenario-format.md.
 
 OUTDIR is checked before anything is computed: a new folder, an empty one, or (with
 --overwrite) one that holds an earlier vbgen run; the run is written beside it and renamed into
@@ -30,6 +30,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--solver", choices=("fast", "reference", "modal"), default=None,
                         help="linear solver (default: the scenario's, else fast)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    parser.add_argument("--no-plots", action="store_true",
+                        help="write no PNG plots, only summary.json, response.nc and the "
+                             "inputs (for runs in a batch: drawing the plots is most of a "
+                             "short run's time besides its time loop; docs/plots.md says "
+                             "how to draw them later from response.nc)")
     parser.add_argument("--overwrite", action="store_true",
                         help="replace OUTDIR if it holds an earlier vbgen run")
 
@@ -51,7 +56,8 @@ def run(args) -> int:
                            progress=False if args.no_progress else None)
     for w in caught:
         print(f"warning: {w.message}", file=sys.stderr)
-    paths = results.write(args.outdir, overwrite=args.overwrite, option="-o")
+    paths = results.write(args.outdir, overwrite=args.overwrite, option="-o",
+                          plots=not args.no_plots)
     s = results.summary
     print(f"vbgen simulate: {s['steps']} steps of {s['dt']:.4g} s to t = {s['t_end']:.4g} s "
           f"({s['integrator']['method']}, solver {s['solver']}, {s['timers']['wall']:.1f} s)")
@@ -72,7 +78,8 @@ def run(args) -> int:
             daf = f", DAF there {c['daf_at_critical']:.4f}" if "daf_at_critical" in c else ""
             print(f"  envelope {env} {comp:<4} most loaded at x = {c['x_critical']:.6g} m: "
                   f"{c['min']:.6g} … {c['max']:.6g} {c['unit']}{daf}")
-    print(f"wrote {', '.join(str(p) for p in paths[:2])} and {len(paths) - 2} plot(s)")
+    n_plots = sum(p.suffix == ".png" for p in paths)
+    print(f"wrote {', '.join(str(p) for p in paths[:2])} and {n_plots} plot(s)")
     if not results.complete:
         print(f"error: {s['error']}", file=sys.stderr)
         return 130 if results.interrupted else 1

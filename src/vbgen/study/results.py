@@ -68,9 +68,10 @@ class Results:
 
         return results_html(self)
 
-    def write(self, outdir, *, overwrite: bool = False, option: str = "outdir") -> list[Path]:
-        """Write summary.json, response.nc and PNG plots as the folder ``outdir``; returns the
-        paths.
+    def write(self, outdir, *, overwrite: bool = False, option: str = "outdir",
+              plots: bool = True) -> list[Path]:
+        """Write summary.json, response.nc and PNG plots (none with ``plots=False``) as the
+        folder ``outdir``; returns the paths.
 
         The files go to a new folder beside ``outdir`` that then takes its place
         (:func:`vbgen.outdir.write_run`), so the folder holds this run only, and an error or
@@ -80,14 +81,14 @@ class Results:
         """
         from ..outdir import write_run
 
-        return write_run(outdir, "simulate", self._write_into,
+        return write_run(outdir, "simulate", lambda out: self._write_into(out, plots),
                          source=self.summary.get("scenario"), overwrite=overwrite,
                          option=option)
 
-    def _write_into(self, out: Path) -> list[Path]:
+    def _write_into(self, out: Path, plots: bool = True) -> list[Path]:
         """Write the files into the (new, empty) folder ``out``: summary.json, response.nc,
-        the plots, and the copies of the inputs with their manifest (``inputs/``, which
-        ``vbgen rerun`` runs again: docs/provenance.md)."""
+        the plots (if ``plots``), and the copies of the inputs with their manifest
+        (``inputs/``, which ``vbgen rerun`` runs again: docs/provenance.md)."""
         from .provenance import ATTR, copy_inputs, set_attrs
 
         paths = [out / "summary.json", out / "response.nc"]
@@ -101,7 +102,8 @@ class Results:
             set_attrs(ds, prov)
         data = ds.to_netcdf(engine="h5netcdf")
         write_atomic(paths[1], bytes(data))
-        paths.extend(write_plots(self.dataset, out))
+        if plots:
+            paths.extend(write_plots(self.dataset, out))
         for name, text in self.files.items():
             write_atomic(out / name, text)
             paths.append(out / name)
