@@ -120,6 +120,7 @@ _TOKENS = ["0", "-0", "7", "-12", "3.5", "-0.25", "1e5", "1E5", "2.5e-3", "1.0E+
            "a", "b7", "beam", "T0_01", "a.b", "a-b", "a/b", "x-", "_", "e5", "-x", "-",
            "true", "True", "TRUE", "false", "FALSE", "null", "Null", "NULL", "~",
            "no", "yes", "on", "off", "y", "n", "NaN", "Infinity", "inf",
+           "-Infinity", "+Infinity", "-NaN", "-inf",
            "'q'", '"q"', "a b", "2024-01-01", "!tag", "&a", "*a"]
 _token = st.sampled_from(_TOKENS)
 _sep = st.sampled_from([", ", ",", " , ", ",  "])
@@ -170,6 +171,19 @@ def test_no_and_on_stay_text(every_run):
     items = load_yaml_text(text, "t.yaml")["flags"].value
     assert [i["f"] for i in items] == ["no", "yes", "on", "off", "y", "n"]
     assert load_yaml_text("a: no\n", "t.yaml")["a"].value == "no"
+
+
+@pytest.mark.parametrize("word", ["-Infinity", "Infinity", "NaN", "-NaN"])
+@pytest.mark.parametrize("line", ["[{w}, {i}]", "{{k: {w}, i: {i}}}"])
+def test_json_constants_stay_text(every_run, word, line):
+    """JSON readers take NaN, Infinity and -Infinity for numbers; YAML 1.2 has .nan and .inf
+    and reads those words as text, in a run of flow lines as anywhere (the run reader reads
+    JSON, and "-Infinity" is not quoted as a name)."""
+    text = "rows:\n" + "".join("  - " + line.format(w=word, i=i) + "\n" for i in range(4))
+    node = load_yaml_text(text, "t.yaml")
+    assert node_walk(node) == ruamel_walk(text)
+    rows = node.plain()["rows"]
+    assert [r[0] if isinstance(r, list) else r["k"] for r in rows] == [word] * 4
 
 
 def test_a_yaml_1_1_directive_is_read_by_ruamel(every_run):

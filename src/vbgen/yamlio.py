@@ -480,6 +480,11 @@ def _keys(items: list, maps: int) -> int:
     return count
 
 
+def _not_yaml(word: str):
+    """``json.loads``'s hook for NaN, Infinity and -Infinity: refused (ValueError)."""
+    raise ValueError(f"{word} is not a YAML number")
+
+
 class _Runs:
     """The runs of a text: the reduced text ruamel reads, the line map back to the original,
     and per placeholder its expanded size, its values and where it must be found."""
@@ -535,7 +540,9 @@ class _Runs:
             if quoted in js:
                 js = js.replace(quoted, word)
         try:
-            items = json.loads(f"[{js}]")
+            # JSON's extensions NaN, Infinity and -Infinity are no YAML 1.2 numbers: "-Infinity"
+            # (the "-" keeps it unquoted above) is a string to YAML, so such a run is ruamel's
+            items = json.loads(f"[{js}]", parse_constant=_not_yaml)
         except ValueError:
             return None
         maps = brackets.count("{")

@@ -15,7 +15,7 @@ from vbgen.yamlio import load_yaml_text
 words = st.from_regex(r"[A-Za-z_][A-Za-z0-9_]{0,8}", fullmatch=True)
 strings = st.one_of(words, st.text(max_size=12),
                     st.sampled_from(["true", "No", "null", "on", "1e3", "0x1F", ".inf", "~", "- x",
-                                     "a: b", "#c", "é", "x\ny", "'q"]))
+                                     "a: b", "#c", "é", "x\ny", "'q", "-Infinity", "NaN"]))
 floats = st.floats(allow_nan=False, allow_infinity=False)
 scalars = st.one_of(st.integers(-2 ** 62, 2 ** 62), floats, st.booleans(), strings)
 values = st.recursive(scalars, lambda inner: st.one_of(
