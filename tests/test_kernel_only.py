@@ -79,7 +79,7 @@ KERNEL_ONLY = _kernel_only_names()
 
 def test_there_are_kernel_only_kernels():
     """The set read from the source is what the rest checks (not empty by a broken reader)."""
-    assert {"_fleet_step_at", "_update_reach", "_range_factor"} <= set(KERNEL_ONLY)
+    assert {"_fleet_step_at", "_update_reach", "_gather_G"} <= set(KERNEL_ONLY)
 
 
 @pytest.mark.parametrize("path", READ, ids=lambda p: str(p.relative_to(ROOT)))
@@ -97,16 +97,16 @@ def test_the_reader_finds_a_call_from_python():
 from numba import njit
 
 def python_side(a):
-    return _range_factor(a) + obj._gather_G(a)
+    return _update_reach(a) + obj._gather_G(a)
 
 @njit(cache=True)
 def kernel(a):
     def inner(b):
-        return _range_factor(b)
-    return _range_factor(a)
+        return _update_reach(b)
+    return _update_reach(a)
 '''
-    assert _calls_from_python(source, {"_range_factor", "_gather_G"}) == [
-        (5, "_range_factor"), (5, "_gather_G")]
+    assert _calls_from_python(source, {"_update_reach", "_gather_G"}) == [
+        (5, "_update_reach"), (5, "_gather_G")]
 
 
 @pytest.mark.parametrize("name", sorted(KERNEL_ONLY))

@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "2c89a1e08dfcc85d7238539abd732d1e0ce4f29a766efbbe530dc539cb56162a"
+DEPENDENCIES_SHA256 = "9d239659552a5dd72f0174e9dfce161366964f0af3846fb2a85c13fb6c7c5cc4"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

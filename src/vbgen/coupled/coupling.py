@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "359125621309821506563996d806c21ba92cda9945c89e48407f3ecaef342364"
+DEPENDENCIES_SHA256 = "4736c201eebc9b70e8e50ff1613f82ae2b10d33354f9b11d58f44f85bd9b5238"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -177,7 +177,7 @@ def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_spee
         speeds[1, k, vidx[a]] = p_speeds[1, k, a]
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True)
 def _fleet_dofs(coff, dofs_e):  # pragma: no cover - compiled
     """Every vehicle's touched bridge DOFs, sorted and unique per vehicle, concatenated in
     vehicle order: (U, mstart, kc) with vehicle i's DOFs at U[mstart[i]:mstart[i+1]] and kc[i]

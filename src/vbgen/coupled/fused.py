@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "6768a34307c1ae8b48129a435dc9678cd6a72b1c1800349701fec4b9730be10e"
+DEPENDENCIES_SHA256 = "e15e09d17a25f0787936adc4afea5218893c9377dc7a0cf412ab34f4df1c4add"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

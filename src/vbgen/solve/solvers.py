@@ -743,9 +743,7 @@ def _condense_lowrank(Ainv, D, B, C, L, rv):  # pragma: no cover - compiled
     return F, Q, br
 
 
-# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
-# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True)
 def _range_factor(L):  # pragma: no cover - compiled
     """(F, F⁺) for ``_condense_lowrank``: (L, L⁺) when L (m, k) has full column rank and is
     not close to losing it (Gram–Schmidt's R diagonal above 1e-4 of its largest, so L⁺
@@ -868,7 +866,7 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
     return U, loc, Lf[:, :col].copy(), Qf[:col].copy(), keff
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True)
 def _first_unique(dofs, where):  # pragma: no cover - compiled
     """(U, loc): the distinct entries of ``dofs`` in order of first appearance and each
     entry's index in U. ``where`` is a DOF-sized scratch of −1 (left so)."""
@@ -957,6 +955,8 @@ def _woodbury_system(G, p, Lf, Qf, m_sz, k_sz, loc):  # pragma: no cover - compi
     return _woodbury_matrix(Gu, Lf, Qf, m_sz, k_sz, loc), Gu
 
 
+# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
+# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
 @njit(cache=True, no_cpython_wrapper=True)
 def _gather_G(G, p, Gu):  # pragma: no cover - compiled
     """Gu[a, q] = G[p_q, p_a]: G_UU gathered once from the column-major G."""
@@ -1029,7 +1029,7 @@ def _woodbury_rhs(Qf, yU, m_sz, k_sz, loc):  # pragma: no cover - compiled
     return b
 
 
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True)
 def _lf_times(Lf, wk):  # pragma: no cover - compiled
     """Lf wk, row by row."""
     mU = Lf.shape[0]

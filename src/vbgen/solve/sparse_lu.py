@@ -246,9 +246,7 @@ def _reach(indptr, indices, seeds, mark, tag, stack):  # pragma: no cover - comp
     return _marked(mark, t, lo, hi, count)
 
 
-# no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
-# only kernels call"); calling it from Python would crash, tests/test_kernel_only.py.
-@njit(cache=True, no_cpython_wrapper=True)
+@njit(cache=True)
 def _marked(mark, t, lo, hi, count):  # pragma: no cover - compiled
     """The ``count`` positions in lo … hi with mark == t, ascending (one scan: cheaper than
     sorting a visit order)."""
