@@ -188,8 +188,8 @@ def console_main() -> None:
     down every module and free the heap (numba's compiled code, matplotlib, xarray): about 1 s
     after a run of the time loop (docs/performance.md, "Fixed costs of a run"), longer than
     some runs. So the ``atexit`` handlers run (logging's flush among them), stdout and stderr
-    are flushed, and ``os._exit`` ends the process, as mypy does for the same reason. With a
-    thread other than daemons still running, the exit is the normal one, which waits for it.
+    are flushed, and ``os._exit`` ends the process. With a thread other than daemons still
+    running, the exit is the normal one, which waits for it.
     ``main`` itself, which tests and scripts call in their own process, never exits.
     """
     status = main()
