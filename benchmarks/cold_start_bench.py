@@ -6,10 +6,10 @@
 Runs ``vbgen.simulate`` on the scenario in a fresh process with an empty numba cache (a new
 ``NUMBA_CACHE_DIR``, so nothing compiled before is found and nothing of the project's cache is
 touched), listens to numba's compile events and prints the run's wall time and CPU time (on
-a shared virtual machine the CPU time leaves out what other guests took), the compilation's
-share of it, and the compiled functions by their exclusive time (their own compilation, the
-functions they call excluded) and inclusive time (with them), and how much of the compiling
-was LLVM's (numba's ``numba:llvm_lock`` events). docs/performance.md, "Cold start: where the
+the 2-core machine the two agreed to a few per cent even when the host was slow: a slower host
+shows in both), the compilation's share of it, and the compiled functions by their exclusive
+time (their own compilation, the functions they call excluded) and inclusive time (with them),
+and how much of the compiling was LLVM's (numba's ``numba:llvm_lock`` events). docs/performance.md, "Cold start: where the
 first compile goes".
 """
 

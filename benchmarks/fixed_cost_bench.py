@@ -127,14 +127,11 @@ def main(argv=None) -> int:
     print(f"`vbgen simulate` of the deck's case (b), {args.repeat} rounds (medians):")
     print(f"  process {med['process']:.2f} s, time loop {med['loop']:.2f} s: "
           f"{med['process'] - med['loop']:.2f} s over the loop (target: at most 1 s)")
-    over = [c["process"] - c["loop"] for c in cli]
-    over_normal = [c["process"] - c["loop"] for c in normal]
-    print("  over the loop, each round: " + ", ".join(f"{v:.2f}" for v in over)
-          + " s; with Python's own exit instead of the quick one (alternated): "
-          + ", ".join(f"{v:.2f}" for v in over_normal) + " s")
-    over_plain = [c["process"] - c["loop"] for c in plain]
-    print("  with --no-plots (alternated): " + ", ".join(f"{v:.2f}" for v in over_plain)
-          + " s over the loop")
+    for label, rounds in (("the command", cli),
+                          ("with Python's own exit instead of the quick one", normal),
+                          ("with --no-plots", plain)):
+        print(f"  {label}, over the loop in each round: "
+              + ", ".join(f"{c['process'] - c['loop']:.2f}" for c in rounds) + " s")
     print("\n| stage | median (s) | rounds (s) |")
     print("|---|---|---|")
     for key in staged[0]:

@@ -87,14 +87,22 @@ def _wrapper_child(n: int, wrapper: bool) -> None:
     print(f"{time.perf_counter() - t0:.4f}")
 
 
-def _wrapper_table(repeat: int) -> None:
-    best = {(n, w): float("inf") for n in WRAPPER_ARGS for w in (True, False)}
+def _least_times(child_args: dict, repeat: int) -> dict:
+    """{key: least time over ``repeat`` rounds} of this script run as a child with
+    ``child_args[key]`` (each child prints its compile time last); the rounds alternate the
+    keys, so the host's drift falls on all of them alike."""
+    best = {key: float("inf") for key in child_args}
     for _ in range(repeat):
-        for key in best:
-            out = subprocess.run([sys.executable, __file__, "--wrapper-child", str(key[0]),
-                                  str(int(key[1]))], check=True, capture_output=True,
-                                 text=True).stdout
+        for key, extra in child_args.items():
+            out = subprocess.run([sys.executable, __file__, *extra], check=True,
+                                 capture_output=True, text=True).stdout
             best[key] = min(best[key], float(out.strip().splitlines()[-1]))
+    return best
+
+
+def _wrapper_table(repeat: int) -> None:
+    best = _least_times({(n, w): ["--wrapper-child", str(n), str(int(w))]
+                         for n in WRAPPER_ARGS for w in (True, False)}, repeat)
     print("| callee's array arguments | with its wrapper (s) | without (s) | the wrapper (s) |")
     print("|---|---|---|---|")
     for n in WRAPPER_ARGS:
@@ -119,12 +127,7 @@ def main(argv=None) -> int:
     if args.wrapper:
         _wrapper_table(args.repeat)
         return 0
-    best = {name: float("inf") for name in CONSTRUCTS}
-    for _ in range(args.repeat):                 # rounds alternate the constructs
-        for name in CONSTRUCTS:
-            out = subprocess.run([sys.executable, __file__, "--child", name], check=True,
-                                 capture_output=True, text=True).stdout
-            best[name] = min(best[name], float(out.strip().splitlines()[-1]))
+    best = _least_times({name: ["--child", name] for name in CONSTRUCTS}, args.repeat)
     base = best["a trivial kernel (the baseline)"]
     print("| construct | first compile (s) | over the trivial kernel (s) |")
     print("|---|---|---|")
