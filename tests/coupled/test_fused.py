@@ -15,12 +15,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from _vbfakes import BeamLane, quarter_car, sprung_mass, two_axle
 from vbgen.errors import SimulationError
 from vbgen.coupled import fused
 from vbgen.solve import jitdeps
-from vbgen.coupled.coupling import CoupledSystem, SinusoidalRoad, SpeedLaw, Vehicle, run
+from vbgen.coupled.coupling import (CoupledSystem, MatrixVehicle, SinusoidalRoad, SpeedLaw,
+                                    Vehicle, run)
 from vbgen.solve.integrators import make_integrator
 from vbgen.study.scenario import load_scenario
 from vbgen.solve.solvers import FastSolver, make_solver
@@ -338,3 +341,46 @@ def test_compiled_kinematics_leave_errors_to_the_python_path():
         f.evaluate(60.0, 0)      # 20 m/s × 60 s: far beyond the 256 m profile
     f.evaluate(0.5, 0)           # and the fleet still works afterwards
     assert f.tag[0] == 0.5
+
+
+@settings(max_examples=10, deadline=None)
+@given(data=st.data())
+def test_moving_forces_among_vehicles_on_two_lanes_take_the_compiled_step(data):
+    """Random mixes of moving forces and vehicles (with DOFs) on two lanes over one beam, in
+    both directions: one fleet over both lanes holds them all, every step takes the compiled
+    step (before, one moving force sent the whole run to the per-vehicle path), and the run
+    agrees with the reference solver to 1e-8 (issue 17's bound for every new path)."""
+    lane_a = BeamLane(30.0, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=10.0)
+    lane_b = BeamLane(30.0, 2.0e9, 4000.0, n_el=12, approach=10.0, exit=10.0)
+    road = SinusoidalRoad(0.002, 2.9, phase=0.4)
+    kinds = data.draw(st.lists(st.sampled_from(["force", "quarter", "sprung", "two_axle"]),
+                               min_size=2, max_size=5))
+    if "force" not in kinds:
+        kinds[0] = "force"
+    spec = [(k, data.draw(st.booleans()), data.draw(st.floats(0.0, 15.0)),
+             data.draw(st.floats(8.0, 20.0))) for k in kinds]
+
+    def module(kind):
+        return {"force": lambda: MatrixVehicle.moving_force(4e4),
+                "quarter": lambda: quarter_car(900.0, 80.0, 6e4, 2e3, 5e5, 300.0),
+                "sprung": lambda: sprung_mass(1500.0, 3e5, 1e3),
+                "two_axle": lambda: two_axle(5000.0, 7000.0, 3e5, 3e5, 6e3, 6e3, 1.2, 1.8)}[kind]()
+
+    def go(solver):
+        vs = [Vehicle(f"v{i}", module(kind), lane_b if other else lane_a, road,
+                      start=(lane_a.length - s0) if other else s0, direction=-1 if other else 1,
+                      speed=SpeedLaw.constant(u)) for i, (kind, other, s0, u) in enumerate(spec)]
+        system = CoupledSystem(lane_a.M, 2e-4 * lane_a.K + 0.3 * lane_a.M, lane_a.K, vs)
+        rec = []
+        log = run(system, make_integrator("wilson", 5e-3), make_solver(solver), 300,
+                  record=lambda k, s, F: rec.append((s.u.copy(), np.concatenate(F))))
+        assert log.complete
+        return system, log, np.array([r[0] for r in rec]), np.array([r[1] for r in rec])
+
+    system, log, U, F = go("fast")
+    assert len(system.fleets()) == 1
+    assert log.timers["compiled_steps"] == 300
+    _, _, Ur, Fr = go("reference")
+    assert np.abs(Ur).max() > 0.0
+    assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
+    assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()

@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "9d239659552a5dd72f0174e9dfce161366964f0af3846fb2a85c13fb6c7c5cc4"
+DEPENDENCIES_SHA256 = "a83e82815e5ba4962dfff1834f42549c1d3d21e6ca74d2eaec5c2141d8a022db"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "4736c201eebc9b70e8e50ff1613f82ae2b10d33354f9b11d58f44f85bd9b5238"
+DEPENDENCIES_SHA256 = "d02222310fe94b5bd807e287e40f67b2a1d704927461b9e2dc47df803ce33c63"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -524,9 +524,10 @@ MERGE_LANES = True
 
 
 def _mergeable(vehicles) -> bool:
-    """One fleet can hold these vehicles: the lanes give one width of shape values, and every
-    vehicle has DOFs (a moving force takes the per-vehicle path of the solver)."""
-    return len({v.w for v in vehicles}) == 1 and all(v.nv > 0 for v in vehicles)
+    """One fleet can hold these vehicles: the lanes give one width of shape values. (Moving
+    forces, vehicles without DOFs, join it: their contacts add loads and no rank to the
+    Woodbury correction.)"""
+    return len({v.w for v in vehicles}) == 1
 
 
 class CoupledSystem:
@@ -986,12 +987,11 @@ class _Loop:
         self.vsl = [slice(o, o + v.nv) for o, v in zip(system.offsets, system.vehicles)]
         self.loc = system._loc
         nveh = self.nveh = len(system.vehicles)
-        # one fleet holding every vehicle in order (vehicles in line on one lane, the usual
-        # case): its blocks go to the solver packed, with no per-vehicle objects; vehicles
-        # without DOFs (moving forces) take the per-vehicle form, as FastSolver.solve does
+        # one fleet holding every vehicle in order (vehicles in line on one lane, or every
+        # lane's in one fleet): its blocks go to the solver packed, with no per-vehicle
+        # objects; moving forces too (no DOFs: their contacts' Q = 0 gives them no rank)
         self.packed = (hasattr(solver, "solve_packed") and len(fleets) == 1
-                       and fleets[0].index == list(range(nveh))
-                       and all(v.nv > 0 for v in system.vehicles))
+                       and fleets[0].index == list(range(nveh)))
         # ... and with the fast solver's default mode (and the load at t_eval only), the fast
         # path: the coupled-only work of a step is one compiled call after the stamps
         self.fused = None
@@ -1486,6 +1486,12 @@ class MatrixVehicle:
     def body_cgs(self, p=None):
         """(NBODY, 3) CGs of BODY_NAMES in the vehicle frame (m), as given."""
         return self.BODY_CG.copy()
+
+    def stamps_by_matrices(self) -> bool:
+        """True while ``stamp`` is this class's :func:`numpy_stamp` of the matrices: a fleet
+        then stamps this vehicle by the compiled equivalent
+        (:mod:`vbgen.coupled.matrix_stamp`). A subclass with a stamp of its own keeps it."""
+        return type(self).stamp is MatrixVehicle.stamp
 
     def stamp(self, p, dofs, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb, kvb,
               pb, pv):

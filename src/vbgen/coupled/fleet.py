@@ -27,6 +27,7 @@ import numpy as np
 from numba import njit
 
 from ..solve.solvers import CouplingBlock, PackedBlocks
+from .matrix_stamp import MatrixStamps, matrix_stamp_many
 
 __all__ = ["Fleet"]
 
@@ -645,15 +646,20 @@ class Fleet:
 
     def _init_stamp_calls(self, vs) -> None:
         """The stamp calls with their arguments bound: vehicles of one generated module are
-        stamped by its ``stamp_many`` in one call (``stamp_groups``); the others (hand-made
-        vehicles, modules generated before stamp_many) one by one (``stamp_args``)."""
+        stamped by its ``stamp_many`` in one call, and the vehicles given by their matrices
+        (moving forces; :mod:`vbgen.coupled.matrix_stamp`) by one compiled call
+        (``stamp_groups``); the others (hand-made modules with a stamp of their own, modules
+        generated before stamp_many) one by one (``stamp_args``)."""
         _, de0, N0, dN0, d2N0, r0, dr0, d2r0 = self.slot[0]
         self.stamp_groups = []
         groups = {}
+        by_matrices = []
         for i, v in enumerate(vs):
             if hasattr(v.module, "stamp_many"):
                 groups.setdefault(id(v.module), (v.module, []))[1].append(i)
-        grouped = set()
+            elif MatrixStamps.takes(v):
+                by_matrices.append(i)
+        grouped = set(by_matrices)
         for module, sel in groups.values():
             grouped.update(sel)
             P = np.ascontiguousarray(np.array([vs[i].p for i in sel], dtype=float))
@@ -662,6 +668,13 @@ class Fleet:
                     self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb, self.pb,
                     self.pv)
             self.stamp_groups.append(([vs[i] for i in sel], module.stamp_many, args))
+        if by_matrices:
+            stamps = MatrixStamps(by_matrices, [vs[i] for i in by_matrices])
+            args = stamps.args((self.coff, self.ccoff, self.vcoff, self.nvoff, self.cc, self.vc),
+                               (N0, dN0, d2N0, self.uv[0], self.av[0], r0, dr0, d2r0, self.mbb,
+                                self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb,
+                                self.pb, self.pv))
+            self.stamp_groups.append(([vs[i] for i in by_matrices], matrix_stamp_many, args))
         self.stamp_args = []
         for i, v in enumerate(vs):
             if i in grouped:

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "e15e09d17a25f0787936adc4afea5218893c9377dc7a0cf412ab34f4df1c4add"
+DEPENDENCIES_SHA256 = "e8a639696a2aa81215c68ec93cf6518f7d304255c726bde1d54fe08bae28d5e1"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -840,16 +840,20 @@ def _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, dofs, Dflat, B
         oC += n * m
         oL += m * k
         F, Q, br = _condense_lowrank(Ainv, D, B, C, L, rv[rv_off[v]: rv_off[v + 1]])
-        # a rank-deficient L gives zero padding columns at the end of F: leave them out, so
-        # the Woodbury system has the size of the rank (its cost is cubic in it)
+        # a rank-deficient L gives zero padding columns at the end of F, and a vehicle whose
+        # contacts carry no stiffness, damping or mass (a moving force) gives Q = 0: F Q = S
+        # loses nothing when such trailing pairs (a zero column of F or a zero row of Q) are
+        # left out, so the Woodbury system has the size of the rank (its cost is cubic in it)
         rank = k
         while rank > 0:
-            zero = True
+            zero_f = True
+            zero_q = True
             for r in range(m):
-                if F[r, rank - 1] != 0.0 or Q[rank - 1, r] != 0.0:
-                    zero = False
-                    break
-            if not zero:
+                if F[r, rank - 1] != 0.0:
+                    zero_f = False
+                if Q[rank - 1, r] != 0.0:
+                    zero_q = False
+            if not (zero_f or zero_q):
                 break
             rank -= 1
         keff[i] = rank

@@ -1,0 +1,136 @@
+"""The stamp of vehicles given by their matrices, compiled: moving forces and hand-made vehicles.
+
+A :class:`~vbgen.coupled.coupling.MatrixVehicle` (a moving constant force, or a vehicle given
+directly by numeric matrices) stamps its blocks with
+:func:`~vbgen.coupled.coupling.numpy_stamp`, in NumPy, one call per vehicle and step: about
+30 µs each, which for ten moving axle loads was most of a step on a 10 000-DOF deck. A
+:class:`~vbgen.coupled.fleet.Fleet` stamps all its matrix vehicles with one call of
+:func:`matrix_stamp_many` instead: the same stamp contract (docs/architecture.md, eqs. 7 and
+25–28) and the same expressions, term for term, as ``numpy_stamp``; only the order of the sums
+of its few matrix–vector products may differ from NumPy's by round-off
+(tests/coupled/test_matrix_stamp.py compares the two).
+
+Called from Python only, as the generated ``stamp_many`` kernels are, so no cached kernel of
+another file depends on it.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["MatrixStamps", "matrix_stamp_many"]
+
+
+@njit(cache=True)
+def matrix_stamp_many(sel, coff, ccoff, vcoff, nvoff, cc, vc, moff, qoff, voff, Kcc, Ccc, Mc,
+                      Fst, Kvc, Cvc, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb,
+                      kvb, pb, pv):  # pragma: no cover - compiled
+    """The stamp of every vehicle sel[ii] of a fleet in one call.
+
+    Fleet layout (as a generated ``stamp_many``): vehicle i has its contacts at rows
+    coff[i]:coff[i+1] of N, dN, d2N, r, dr, d2r and pb, its contact pairs (local indices) at
+    rows ccoff[i]: of ``cc`` and of (mbb, cbb, kbb), its (DOF, contact) pairs at rows vcoff[i]:
+    of ``vc`` and of (cbv, kbv, cvb, kvb), its rows of pv at nvoff[i]:, speed and acceleration
+    u[i], a[i]. Its matrices, row-major and flat in the order of ``sel``: Kcc and Ccc
+    (nc × nc) at moff[ii], Mc (the diagonal contact masses) and Fst at qoff[ii], Kvc and Cvc
+    (nv × nc) at voff[ii]."""
+    w = N.shape[1]
+    for ii in range(sel.shape[0]):
+        i = sel[ii]
+        c0 = coff[i]
+        nc = coff[i + 1] - c0
+        nv = nvoff[i + 1] - nvoff[i]
+        m0 = moff[ii]
+        q0 = qoff[ii]
+        v0 = voff[ii]
+        ui = u[i]
+        ai = a[i]
+        for kp in range(ccoff[i], ccoff[i + 1]):
+            ci = c0 + cc[kp, 0]
+            cj = c0 + cc[kp, 1]
+            kij = Kcc[m0 + cc[kp, 0] * nc + cc[kp, 1]]
+            cij = Ccc[m0 + cc[kp, 0] * nc + cc[kp, 1]]
+            mij = Mc[q0 + cc[kp, 0]] if cc[kp, 0] == cc[kp, 1] else 0.0
+            s_c = 2.0 * ui * mij
+            s_k = ui * cij
+            for x in range(w):
+                nx = N[ci, x]
+                for y in range(w):
+                    mbb[kp, x, y] = nx * (mij * N[cj, y])
+                    cbb[kp, x, y] = nx * (cij * N[cj, y] + s_c * dN[cj, y])
+                    kbb[kp, x, y] = nx * (kij * N[cj, y] + s_k * dN[cj, y]
+                                          + mij * (ui * ui * d2N[cj, y] + ai * dN[cj, y]))
+        for mp in range(vcoff[i], vcoff[i + 1]):
+            kv = vc[mp, 0]
+            cj = c0 + vc[mp, 1]
+            kvj = Kvc[v0 + kv * nc + vc[mp, 1]]
+            cvj = Cvc[v0 + kv * nc + vc[mp, 1]]
+            s_k = ui * cvj
+            for y in range(w):
+                cbv[mp, y] = N[cj, y] * cvj
+                kbv[mp, y] = N[cj, y] * kvj
+                cvb[mp, y] = cvj * N[cj, y]
+                kvb[mp, y] = kvj * N[cj, y] + s_k * dN[cj, y]
+        # load = Fst + Kcc r + Ccc (u r′) + Mc (a r′ + u² r″), the contacts' forces on the road
+        for p in range(nc):
+            kr = 0.0
+            cr = 0.0
+            for q in range(nc):
+                kr += Kcc[m0 + p * nc + q] * r[c0 + q]
+                cr += Ccc[m0 + p * nc + q] * (ui * dr[c0 + q])
+            mr = Mc[q0 + p] * (ai * dr[c0 + p] + ui * ui * d2r[c0 + p])
+            load = Fst[q0 + p] + kr + cr + mr
+            for x in range(w):
+                pb[c0 + p, x] = -N[c0 + p, x] * load
+        o = nvoff[i]
+        for kv in range(nv):
+            kr = 0.0
+            cr = 0.0
+            for q in range(nc):
+                kr += Kvc[v0 + kv * nc + q] * r[c0 + q]
+                cr += Cvc[v0 + kv * nc + q] * (ui * dr[c0 + q])
+            pv[o + kv] = -(kr + cr)
+
+
+def _offsets(sizes) -> np.ndarray:
+    return np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]).astype(np.int64)
+
+
+class MatrixStamps:
+    """The matrices of a fleet's matrix vehicles, flat in the layout of
+    :func:`matrix_stamp_many`: ``sel`` the vehicles' positions in the fleet, ``vehicles``
+    their :class:`~vbgen.coupled.coupling.Vehicle` objects (which hold each module's numeric
+    Kvc, Cvc, Kcc, Ccc, Mc and Fst)."""
+
+    def __init__(self, sel, vehicles):
+        self.sel = np.asarray(sel, np.int64)
+        nc = [v.nc for v in vehicles]
+        nv = [v.nv for v in vehicles]
+        self.moff = _offsets([n * n for n in nc])
+        self.qoff = _offsets(nc)
+        self.voff = _offsets([a * b for a, b in zip(nv, nc)])
+
+        def flat(name):
+            return np.concatenate([np.ascontiguousarray(getattr(v, name), float).ravel()
+                                   for v in vehicles] + [np.zeros(0)])
+
+        self.Kcc, self.Ccc, self.Mc, self.Fst, self.Kvc, self.Cvc = (
+            flat(n) for n in ("Kcc", "Ccc", "Mc", "Fst", "Kvc", "Cvc"))
+
+    @staticmethod
+    def takes(vehicle) -> bool:
+        """True for a vehicle whose module stamps by :func:`numpy_stamp` from its own
+        matrices with diagonal contact masses (``stamps_by_matrices``), which this kernel
+        reproduces; a module with a stamp of its own is left to it."""
+        by_matrices = getattr(vehicle.module, "stamps_by_matrices", None)
+        return (by_matrices is not None and bool(by_matrices()) and np.ndim(vehicle.Mc) == 1
+                and np.shape(vehicle.Kcc) == (vehicle.nc, vehicle.nc)
+                and np.shape(vehicle.Kvc) == (vehicle.nv, vehicle.nc))
+
+    def args(self, fleet_head, fleet_tail) -> tuple:
+        """The kernel's arguments: ``fleet_head`` = (coff, ccoff, vcoff, nvoff, cc, vc),
+        ``fleet_tail`` = (N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
+        pv) of the fleet's slot 0."""
+        return (self.sel, *fleet_head, self.moff, self.qoff, self.voff, self.Kcc, self.Ccc,
+                self.Mc, self.Fst, self.Kvc, self.Cvc, *fleet_tail)
