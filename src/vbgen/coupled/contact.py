@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "a83e82815e5ba4962dfff1834f42549c1d3d21e6ca74d2eaec5c2141d8a022db"
+DEPENDENCIES_SHA256 = "19fd0a70c5de5372a212d679903c28344d03ef9618396445545710df55b37b0f"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "d02222310fe94b5bd807e287e40f67b2a1d704927461b9e2dc47df803ce33c63"
+DEPENDENCIES_SHA256 = "7f705d740b4a25fd2b6320555884fb42c2e8bf7ea90d6814a88ce82e03ad287f"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -523,13 +523,6 @@ class Vehicle:
 MERGE_LANES = True
 
 
-def _mergeable(vehicles) -> bool:
-    """One fleet can hold these vehicles: the lanes give one width of shape values. (Moving
-    forces, vehicles without DOFs, join it: their contacts add loads and no rank to the
-    Woodbury correction.)"""
-    return len({v.w for v in vehicles}) == 1
-
-
 class CoupledSystem:
     """Bridge (sparse Mb, Cb, Kb over free DOFs) + vehicles, in one vector [x_b, x_v1, …]."""
 
@@ -559,9 +552,11 @@ class CoupledSystem:
             for fleet in self._fleets:   # vbgen's own lane and roughness: compiled kinematics
                 if FleetKinematics.usable(fleet):
                     fleet.kinematics = FleetKinematics(fleet)
-            if MERGE_LANES and len(self._fleets) > 1 and _mergeable(self.vehicles):
+            if MERGE_LANES and len(self._fleets) > 1:
                 # one fleet of every vehicle, in order, over the lanes' own fleets: the packed
-                # blocks and the compiled step then take every scenario (docs/architecture.md)
+                # blocks and the compiled step then take every scenario (docs/architecture.md);
+                # moving forces too, and lanes of different shape widths (the widest is the
+                # fleet's, the others' slots padded with empty ones)
                 whole = Fleet(self.vehicles, list(range(len(self.vehicles))), self.offsets,
                               self.nb)
                 whole.join_parts([(f, f.index) for f in self._fleets])

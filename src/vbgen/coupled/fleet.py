@@ -158,18 +158,26 @@ def _join_part(k, cidx, vidx, p_dofs, p_dofs_e, p_shapes, p_profile, p_s, p_spee
                dofs_e, shapes, profile, s, speeds):  # pragma: no cover - compiled
     """Slot k of a part (the fleet of one lane) into slot k of the fleet over several lanes:
     its contacts to rows ``cidx`` and its vehicles to ``vidx`` of this fleet (the buffers of
-    ``Fleet._init_contact_buffers``: rows [0, n) slot 0, [n, 2n) slot 1; one shape width)."""
+    ``Fleet._init_contact_buffers``: rows [0, n) slot 0, [n, 2n) slot 1). The fleet's shape
+    width is the widest of its lanes': a narrower lane's slots fill the first columns and the
+    rest are empty slots (DOF −1, shape values 0), which every kernel skips."""
     pn = p_s.shape[0] // 2
     n = s.shape[0] // 2
     w = dofs.shape[1]
+    pw = p_dofs.shape[1]
     for a in range(cidx.shape[0]):
         src = k * pn + a
         dst = k * n + cidx[a]
-        for j in range(w):
+        for j in range(pw):
             dofs[dst, j] = p_dofs[src, j]
             dofs_e[dst, j] = p_dofs_e[src, j]
             for q in range(3):
                 shapes[q, dst, j] = p_shapes[q, src, j]
+        for j in range(pw, w):
+            dofs[dst, j] = -1
+            dofs_e[dst, j] = -1
+            for q in range(3):
+                shapes[q, dst, j] = 0.0
         for q in range(3):
             profile[q, dst] = p_profile[q, src]
         s[dst] = p_s[src]
@@ -532,7 +540,7 @@ class Fleet:
         self.nb = int(nb)
         self.index = list(index)
         self.batched = len(vs) >= 2   # one vehicle: its own contact_state (same values)
-        self.w = vs[0].w
+        self.w = max(v.w for v in vs)      # one lane's width; over several, the widest
         ncs = [v.nc for v in vs]
         nvs = [v.nv for v in vs]
         self.nvs_list = nvs

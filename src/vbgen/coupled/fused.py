@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "e8a639696a2aa81215c68ec93cf6518f7d304255c726bde1d54fe08bae28d5e1"
+DEPENDENCIES_SHA256 = "15399a583095e180788f3561783fb36ca2ca5effe2f8adf9d6c632222bbe4ac3"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
