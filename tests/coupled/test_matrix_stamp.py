@@ -118,11 +118,11 @@ def test_a_fleet_stamps_matrix_vehicles_in_one_compiled_call():
     t = 0.4
     fleet.stamp(t)
     for i, v in enumerate(vs):
-        c, p, q, o = (slice(int(x[i]), int(x[i + 1]))
-                      for x in (fleet.coff, fleet.ccoff, fleet.vcoff, fleet.nvoff))
+        c, p, pq, o = (slice(int(x[i]), int(x[i + 1]))
+                       for x in (fleet.coff, fleet.ccoff, fleet.vcoff, fleet.nvoff))
         v.step_blocks(t, np.full(lane.ndof, -1, np.int64))    # its own stamp into v._buf
-        for name, at in (("mbb", p), ("cbb", p), ("kbb", p), ("cbv", q), ("kbv", q),
-                         ("cvb", q), ("kvb", q), ("pb", c), ("pv", o)):
+        for name, at in (("mbb", p), ("cbb", p), ("kbb", p), ("cbv", pq), ("kbv", pq),
+                         ("cvb", pq), ("kvb", pq), ("pb", c), ("pv", o)):
             ref = v._buf[name]
             scale = max(float(np.abs(ref).max(initial=0.0)), 1e-300)
             assert np.allclose(getattr(fleet, name)[at], ref, rtol=0.0, atol=ULPS * scale), \
