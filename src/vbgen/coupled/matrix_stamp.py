@@ -6,9 +6,9 @@ directly by numeric matrices) stamps its blocks with
 30 µs each, which for ten moving axle loads was most of a step on a 10 000-DOF deck. A
 :class:`~vbgen.coupled.fleet.Fleet` stamps all its matrix vehicles with one call of
 :func:`matrix_stamp_many` instead: the same stamp contract (docs/architecture.md, eqs. 7 and
-25–28) and the same expressions, term for term, as ``numpy_stamp``; only the order of the sums
-of its few matrix–vector products may differ from NumPy's by round-off
-(tests/coupled/test_matrix_stamp.py compares the two).
+25–28) and the same expressions, term for term, as ``numpy_stamp``; only its few
+matrix–vector sums may round otherwise than NumPy's ``@``, whose BLAS may fuse a multiply and an
+add (tests/coupled/test_matrix_stamp.py compares the two).
 
 Called from Python only, as the generated ``stamp_many`` kernels are, so no cached kernel of
 another file depends on it.
@@ -74,23 +74,27 @@ def matrix_stamp_many(sel, coff, ccoff, vcoff, nvoff, cc, vc, moff, qoff, voff, 
                 kvb[mp, y] = kvj * N[cj, y] + s_k * dN[cj, y]
         # load = Fst + Kcc r + Ccc (u r′) + Mc (a r′ + u² r″), the contacts' forces on the road
         for p in range(nc):
-            kr = 0.0
-            cr = 0.0
-            for q in range(nc):
-                kr += Kcc[m0 + p * nc + q] * r[c0 + q]
-                cr += Ccc[m0 + p * nc + q] * (ui * dr[c0 + q])
+            kr, cr = _row_times_profile(Kcc, Ccc, m0 + p * nc, nc, r, dr, c0, ui)
             mr = Mc[q0 + p] * (ai * dr[c0 + p] + ui * ui * d2r[c0 + p])
             load = Fst[q0 + p] + kr + cr + mr
             for x in range(w):
                 pb[c0 + p, x] = -N[c0 + p, x] * load
         o = nvoff[i]
-        for kv in range(nv):
-            kr = 0.0
-            cr = 0.0
-            for q in range(nc):
-                kr += Kvc[v0 + kv * nc + q] * r[c0 + q]
-                cr += Cvc[v0 + kv * nc + q] * (ui * dr[c0 + q])
+        for kv in range(nv):                     # pv = −(Kvc r + Cvc (u r′))
+            kr, cr = _row_times_profile(Kvc, Cvc, v0 + kv * nc, nc, r, dr, c0, ui)
             pv[o + kv] = -(kr + cr)
+
+
+@njit(cache=True)
+def _row_times_profile(K, C, at, nc, r, dr, c0, u):  # pragma: no cover - compiled
+    """(K_row · r, C_row · (u r′)) for the row of nc entries at ``at`` of the flat K and C and
+    the contacts c0 … c0+nc−1, summed in the contacts' order."""
+    kr = 0.0
+    cr = 0.0
+    for q in range(nc):
+        kr += K[at + q] * r[c0 + q]
+        cr += C[at + q] * (u * dr[c0 + q])
+    return kr, cr
 
 
 def _offsets(sizes) -> np.ndarray:
