@@ -3,7 +3,8 @@
 A :class:`~vbgen.coupled.coupling.MatrixVehicle` (a moving constant force, or a vehicle given
 directly by numeric matrices) stamps its blocks with
 :func:`~vbgen.coupled.coupling.numpy_stamp`, in NumPy, one call per vehicle and step: about
-30 µs each, which for ten moving axle loads was most of a step on a 10 000-DOF deck. A
+20 µs each, which for ten moving axle loads was a third of a step on a 10 000-DOF deck
+(docs/performance.md, "Moving forces on the compiled step"). A
 :class:`~vbgen.coupled.fleet.Fleet` stamps all its matrix vehicles with one call of
 :func:`matrix_stamp_many` instead: the same stamp contract (docs/architecture.md, eqs. 7 and
 25–28) and the same expressions, term for term, as ``numpy_stamp``; only its few
