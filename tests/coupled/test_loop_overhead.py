@@ -10,9 +10,10 @@ below the 1e-12 the change was held to. One exception: the test vehicles here ar
 ``MatrixVehicle`` objects, which a fleet stamps by a compiled kernel
 (vbgen.coupled.matrix_stamp) whose few matrix–vector sums NumPy's ``@`` may order otherwise
 (tests/coupled/test_matrix_stamp.py: NumPy's BLAS may fuse a multiply and an add where the
-kernel rounds each). Over a whole run of 400 steps those ulps grow to a few 1e-13 in the
-displacements and up to 2e-12 in the accelerations (Newmark's), so whole runs are held to
-1e-11 (RUN_RTOL).
+kernel rounds each). Over a whole run of 400 steps those ulps grew to at most 3.7e-13 of the
+largest value in the displacements, 8.6e-14 in the contact forces and 1.9e-12 in the
+accelerations (Newmark's, with the reference solver), so whole runs are held to 1e-12
+(RUN_RTOL) and their accelerations to 1e-11 (RUN_RTOL_ACC).
 """
 
 import math
@@ -33,7 +34,8 @@ from vbgen.study.simulate import _record_rows, _static_add
 from vbgen.solve.solvers import make_solver
 
 RTOL = 1e-13
-RUN_RTOL = 1e-11
+RUN_RTOL = 1e-12
+RUN_RTOL_ACC = 1e-11
 
 
 def _system(two_lanes=False):
@@ -209,7 +211,7 @@ def test_run_equals_the_per_vehicle_loop(method, solver, two_lanes):
     A = np.array([g[1] for g in got])
     F = np.array([g[2] for g in got])
     _close(U, np.array([r[0] for r in ref]), "displacements", RUN_RTOL)
-    _close(A, np.array([r[1] for r in ref]), "accelerations", RUN_RTOL)
+    _close(A, np.array([r[1] for r in ref]), "accelerations", RUN_RTOL_ACC)
     _close(F, np.array([r[2] for r in ref]), "contact forces", RUN_RTOL)
     # the run did cross the deck: vehicles entered and left
     assert np.ptp(U[:, : system.nb]) > 0
