@@ -16,7 +16,7 @@ from _vbfakes import BeamLane, quarter_car, two_axle
 from vbgen.coupled.coupling import (CoupledSystem, MatrixVehicle, SinusoidalRoad, SpeedLaw,
                                     Vehicle, numpy_stamp)
 from vbgen.coupled.fleet import Fleet
-from vbgen.coupled.matrix_stamp import MatrixStamps, matrix_stamp_many
+from vbgen.coupled.matrix_stamp import matrix_stamp_many
 
 ULPS = 1e-14
 
@@ -68,9 +68,14 @@ def test_the_compiled_stamp_equals_numpy_stamp(data, seed, w):
     outs = [np.full((P, w, w), np.nan) for _ in range(3)] + \
         [np.full((Q, w), np.nan) for _ in range(4)] + [np.full((nct, w), np.nan),
                                                        np.full(int(nvoff[-1]), np.nan)]
-    stamps = MatrixStamps(sel, [vs[i] for i in sel])
-    matrix_stamp_many(*stamps.args((coff, ccoff, vcoff, nvoff, cc, vc),
-                                   (N, dN, d2N, u, a, r, dr, d2r, *outs)))
+    # every vehicle's matrices flat in fleet order, row-major, as the fleet's force data
+    flat = {n: np.concatenate([np.ascontiguousarray(getattr(v, n), float).ravel() for v in vs]
+                              + [np.zeros(0)]) for n in ("Kcc", "Ccc", "Mc", "Fst", "Kvc", "Cvc")}
+    kcoff = np.concatenate([[0], np.cumsum([v.nc * v.nc for v in vs])]).astype(np.int64)
+    kvoff = np.concatenate([[0], np.cumsum([v.nv * v.nc for v in vs])]).astype(np.int64)
+    matrix_stamp_many(np.array(sel, np.int64), coff, ccoff, vcoff, nvoff, cc, vc, kcoff, kvoff,
+                      flat["Kcc"], flat["Ccc"], flat["Mc"], flat["Fst"], flat["Kvc"],
+                      flat["Cvc"], N, dN, d2N, u, a, r, dr, d2r, *outs)
     mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb, pv = outs
     for i, v in enumerate(vs):
         c, p, q, o = (slice(int(x[i]), int(x[i + 1])) for x in (coff, ccoff, vcoff, nvoff))

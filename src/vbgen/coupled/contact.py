@@ -39,7 +39,7 @@ __all__ = ["MODELS", "MAX_ITERATIONS", "UnilateralContact", "collocation_state",
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "19fd0a70c5de5372a212d679903c28344d03ef9618396445545710df55b37b0f"
+DEPENDENCIES_SHA256 = "418c8ca1bec4692395e5e554d4cc556e8045cf06af117c240742bb0d423e0321"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

@@ -51,7 +51,7 @@ __all__ = ["SpeedLaw", "Vehicle", "VehicleStep", "CoupledSystem", "run", "RunLog
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS: the
 #: local blocks sort with fleet's ``_sorted_copy``); refresh with
 #: ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "7f705d740b4a25fd2b6320555884fb42c2e8bf7ea90d6814a88ce82e03ad287f"
+DEPENDENCIES_SHA256 = "6e479ffb627816ec668bb06a7312925a9b869d682c6c76e00af0a1fcecc9e002"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

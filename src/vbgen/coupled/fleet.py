@@ -27,7 +27,7 @@ import numpy as np
 from numba import njit
 
 from ..solve.solvers import CouplingBlock, PackedBlocks
-from .matrix_stamp import MatrixStamps, matrix_stamp_many
+from . import matrix_stamp
 
 __all__ = ["Fleet"]
 
@@ -555,8 +555,8 @@ class Fleet:
         self._init_speed_laws(vs)
         self._init_contact_buffers(vs)
         self._init_stamp_buffers(vs)
+        self._init_force_data(vs)       # before the stamp calls: the matrix stamps read it
         self._init_stamp_calls(vs)
-        self._init_force_data(vs)
         #: The kinematics in one compiled call per time, for vbgen's own lane and roughness:
         #: :class:`vbgen.coupled.fused.FleetKinematics`, attached by the coupled system that
         #: builds the fleet (it imports both modules; this one imports neither of them); None
@@ -665,7 +665,7 @@ class Fleet:
         for i, v in enumerate(vs):
             if hasattr(v.module, "stamp_many"):
                 groups.setdefault(id(v.module), (v.module, []))[1].append(i)
-            elif MatrixStamps.takes(v):
+            elif self.fast_forces and matrix_stamp.takes(v):
                 by_matrices.append(i)
         grouped = set(by_matrices)
         for module, sel in groups.values():
@@ -676,13 +676,14 @@ class Fleet:
                     self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb, self.pb,
                     self.pv)
             self.stamp_groups.append(([vs[i] for i in sel], module.stamp_many, args))
-        if by_matrices:
-            stamps = MatrixStamps(by_matrices, [vs[i] for i in by_matrices])
-            args = stamps.args((self.coff, self.ccoff, self.vcoff, self.nvoff, self.cc, self.vc),
-                               (N0, dN0, d2N0, self.uv[0], self.av[0], r0, dr0, d2r0, self.mbb,
-                                self.cbb, self.kbb, self.cbv, self.kbv, self.cvb, self.kvb,
-                                self.pb, self.pv))
-            self.stamp_groups.append(([vs[i] for i in by_matrices], matrix_stamp_many, args))
+        if by_matrices:        # their matrices: the contact-force data's flat copies
+            args = (np.array(by_matrices, np.int64), self.coff, self.ccoff, self.vcoff,
+                    self.nvoff, self.cc, self.vc, self.kcoff, self.kvoff, self.Kcc, self.Ccc,
+                    self.Mc, self.Fst, self.Kvc, self.Cvc, N0, dN0, d2N0, self.uv[0],
+                    self.av[0], r0, dr0, d2r0, self.mbb, self.cbb, self.kbb, self.cbv,
+                    self.kbv, self.cvb, self.kvb, self.pb, self.pv)
+            self.stamp_groups.append(([vs[i] for i in by_matrices],
+                                      matrix_stamp.matrix_stamp_many, args))
         self.stamp_args = []
         for i, v in enumerate(vs):
             if i in grouped:

@@ -49,7 +49,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "15399a583095e180788f3561783fb36ca2ca5effe2f8adf9d6c632222bbe4ac3"
+DEPENDENCIES_SHA256 = "766afe62c1a96e1963aee9d2818662595bd69a07435a8cb166027a98069c2234"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

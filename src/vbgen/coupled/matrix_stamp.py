@@ -20,31 +20,31 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["MatrixStamps", "matrix_stamp_many"]
+__all__ = ["matrix_stamp_many", "takes"]
 
 
 @njit(cache=True)
-def matrix_stamp_many(sel, coff, ccoff, vcoff, nvoff, cc, vc, moff, qoff, voff, Kcc, Ccc, Mc,
-                      Fst, Kvc, Cvc, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb,
-                      kvb, pb, pv):  # pragma: no cover - compiled
+def matrix_stamp_many(sel, coff, ccoff, vcoff, nvoff, cc, vc, kcoff, kvoff, Kcc, Ccc, Mc, Fst,
+                      Kvc, Cvc, N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb, kvb,
+                      pb, pv):  # pragma: no cover - compiled
     """The stamp of every vehicle sel[ii] of a fleet in one call.
 
     Fleet layout (as a generated ``stamp_many``): vehicle i has its contacts at rows
     coff[i]:coff[i+1] of N, dN, d2N, r, dr, d2r and pb, its contact pairs (local indices) at
     rows ccoff[i]: of ``cc`` and of (mbb, cbb, kbb), its (DOF, contact) pairs at rows vcoff[i]:
     of ``vc`` and of (cbv, kbv, cvb, kvb), its rows of pv at nvoff[i]:, speed and acceleration
-    u[i], a[i]. Its matrices, row-major and flat in the order of ``sel``: Kcc and Ccc
-    (nc × nc) at moff[ii], Mc (the diagonal contact masses) and Fst at qoff[ii], Kvc and Cvc
-    (nv × nc) at voff[ii]."""
+    u[i], a[i]. Its matrices, row-major and flat in fleet order (the fleet's contact-force
+    data, ``Fleet._init_force_data``): Kcc and Ccc (nc × nc) at kcoff[i], Mc (the diagonal
+    contact masses) and Fst at coff[i], Kvc and Cvc (nv × nc) at kvoff[i]."""
     w = N.shape[1]
     for ii in range(sel.shape[0]):
         i = sel[ii]
         c0 = coff[i]
         nc = coff[i + 1] - c0
         nv = nvoff[i + 1] - nvoff[i]
-        m0 = moff[ii]
-        q0 = qoff[ii]
-        v0 = voff[ii]
+        m0 = kcoff[i]
+        q0 = c0
+        v0 = kvoff[i]
         ui = u[i]
         ai = a[i]
         for kp in range(ccoff[i], ccoff[i + 1]):
@@ -98,44 +98,11 @@ def _row_times_profile(K, C, at, nc, r, dr, c0, u):  # pragma: no cover - compil
     return kr, cr
 
 
-def _offsets(sizes) -> np.ndarray:
-    return np.concatenate([[0], np.cumsum(sizes, dtype=np.int64)]).astype(np.int64)
-
-
-class MatrixStamps:
-    """The matrices of a fleet's matrix vehicles, flat in the layout of
-    :func:`matrix_stamp_many`: ``sel`` the vehicles' positions in the fleet, ``vehicles``
-    their :class:`~vbgen.coupled.coupling.Vehicle` objects (which hold each module's numeric
-    Kvc, Cvc, Kcc, Ccc, Mc and Fst)."""
-
-    def __init__(self, sel, vehicles):
-        self.sel = np.asarray(sel, np.int64)
-        nc = [v.nc for v in vehicles]
-        nv = [v.nv for v in vehicles]
-        self.moff = _offsets([n * n for n in nc])
-        self.qoff = _offsets(nc)
-        self.voff = _offsets([a * b for a, b in zip(nv, nc)])
-
-        def flat(name):
-            return np.concatenate([np.ascontiguousarray(getattr(v, name), float).ravel()
-                                   for v in vehicles] + [np.zeros(0)])
-
-        self.Kcc, self.Ccc, self.Mc, self.Fst, self.Kvc, self.Cvc = (
-            flat(n) for n in ("Kcc", "Ccc", "Mc", "Fst", "Kvc", "Cvc"))
-
-    @staticmethod
-    def takes(vehicle) -> bool:
-        """True for a vehicle whose module stamps by :func:`numpy_stamp` from its own
-        matrices with diagonal contact masses (``stamps_by_matrices``), which this kernel
-        reproduces; a module with a stamp of its own is left to it."""
-        by_matrices = getattr(vehicle.module, "stamps_by_matrices", None)
-        return (by_matrices is not None and bool(by_matrices()) and np.ndim(vehicle.Mc) == 1
-                and np.shape(vehicle.Kcc) == (vehicle.nc, vehicle.nc)
-                and np.shape(vehicle.Kvc) == (vehicle.nv, vehicle.nc))
-
-    def args(self, fleet_head, fleet_tail) -> tuple:
-        """The kernel's arguments: ``fleet_head`` = (coff, ccoff, vcoff, nvoff, cc, vc),
-        ``fleet_tail`` = (N, dN, d2N, u, a, r, dr, d2r, mbb, cbb, kbb, cbv, kbv, cvb, kvb, pb,
-        pv) of the fleet's slot 0."""
-        return (self.sel, *fleet_head, self.moff, self.qoff, self.voff, self.Kcc, self.Ccc,
-                self.Mc, self.Fst, self.Kvc, self.Cvc, *fleet_tail)
+def takes(vehicle) -> bool:
+    """True for a vehicle whose module stamps by ``numpy_stamp`` from its own matrices with
+    diagonal contact masses (``stamps_by_matrices``), which :func:`matrix_stamp_many`
+    reproduces; a module with a stamp of its own is left to it."""
+    by_matrices = getattr(vehicle.module, "stamps_by_matrices", None)
+    return (by_matrices is not None and bool(by_matrices()) and np.ndim(vehicle.Mc) == 1
+            and np.shape(vehicle.Kcc) == (vehicle.nc, vehicle.nc)
+            and np.shape(vehicle.Kvc) == (vehicle.nv, vehicle.nc))
