@@ -100,6 +100,12 @@ def alone_step(sc, factor, n: int) -> float:
     return bridge_alone_step(sc.bridge, sc.integrator, factor, n, np.ones(sc.bridge.ndof))
 
 
+@numba.njit
+def _gather_only(G, p, Gu):
+    """solvers._gather_G, which only kernels may call (it has no Python wrapper)."""
+    solvers._gather_G(G, p, Gu)
+
+
 def pieces(sc) -> dict:
     """The Woodbury correction's pieces, timed each on its own with one step's data (taken
     from a short run of the stage-by-stage path, which calls them one by one)."""
@@ -134,7 +140,7 @@ def pieces(sc) -> dict:
 
     return {"touched DOFs": Lf.shape[0], "contact columns": Lf.shape[1], "G DOFs": G.shape[0],
             "low-rank system": per_call(lowrank, *seen["lowrank"]),
-            "gather G_UU": per_call(solvers._gather_G, G, p, Gu),
+            "gather G_UU": per_call(_gather_only, G, p, Gu),
             "I + Qf G_UU Lf": per_call(solvers._woodbury_matrix, Gu, Lf, Qf, m_sz, k_sz, loc),
             "LU solve": per_call(solvers._dense_solve, A, b),
             "whole correction": per_call(woodbury, *seen["woodbury"])}
