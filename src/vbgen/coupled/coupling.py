@@ -1007,7 +1007,12 @@ class _Loop:
                 "update": t_update,
                 "record": t_record, "kernel": sum(v.kernel_time for v in self.system.vehicles),
                 "solver": self.solver.timers.as_dict(), "compiled_steps": self.n_compiled,
-                "overlapped_steps": fused.overlapped if fused is not None else 0}
+                "overlapped_steps": fused.overlapped if fused is not None else 0,
+                # compiled steps whose correction GMRES solved, its products, and its solves
+                # that did not converge (those steps took the direct correction)
+                "iterative_steps": int(fused.krylov[0]) if fused is not None else 0,
+                "krylov_products": int(fused.krylov[1]) if fused is not None else 0,
+                "krylov_fallbacks": int(fused.krylov[2]) if fused is not None else 0}
 
     def bridge_products(self, hM, hC, hK):
         """The bridge's M·hM + C·hC (+ K·hK)."""

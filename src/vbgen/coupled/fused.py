@@ -44,17 +44,21 @@ from vbgen.solve.solvers import (FastSolver, _first_unique, _gather_G, _lf_times
                                    _woodbury_lowrank, _woodbury_matrix, _woodbury_rhs)
 from vbgen.solve.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
+from vbgen.solve.krylov import RESTART, TOLERANCE, _gmres_correction, _iterative_cheaper
 
 __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "766afe62c1a96e1963aee9d2818662595bd69a07435a8cb166027a98069c2234"
+DEPENDENCIES_SHA256 = "00c5a071c1db6c3f4d7fb93b76258a3733e8efed54ddc965b9287641c4c35d8d"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
 #: Status codes of :func:`_coupled_step`.
 OK, NON_FINITE, EXTEND = 0, 1, 2
+
+#: ``FastSolver.correction`` → :func:`_coupled_step`'s ``correction`` code.
+_CORRECTIONS = {"auto": 0, "direct": 1, "iterative": 2}
 
 
 # no_cpython_wrapper: a kernel only other kernels call (docs/architecture.md, "Kernels
@@ -78,7 +82,8 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
                   pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
                   voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, pos,
                   G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree, parent, gptr, gind, mark, tag,
-                  stack, z, c, key, nkey, reach, rows, nreach, x):  # pragma: no cover - compiled
+                  stack, z, c, key, nkey, reach, rows, nreach, x, correction, kstats, cw,
+                  kmax):  # pragma: no cover - compiled
     """One step's coupled-only work, in the order of ``run`` + ``FastSolver._packed_step``.
 
     1. ``_fleet_step``: every vehicle's effective blocks, its terms of M·hM + C·hC (+ K·hK)
@@ -92,6 +97,14 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
        substitution, the Woodbury correction w, the sparse forward update, the whole back
        substitution into x[:nb] and the vehicles' back substitution into x[nb:].
 
+    The Woodbury correction w is direct (the K×K matrix and its LU) or by GMRES with the
+    partial solves as its products (:mod:`vbgen.solve.krylov`): ``correction`` 0 chooses
+    the one expected to be cheaper, 1 always the direct one, 2 GMRES whenever it converges.
+    ``kstats`` counts the steps corrected by GMRES, its products and the solves that did not
+    converge (that step then took the direct correction) within ``kmax`` products; ``cw`` is
+    n-long scratch of zeros. G need not cover the touched DOFs of a step that GMRES corrects (no window move); a step
+    that needs the direct correction and is not covered returns EXTEND with P as it was.
+
     Returns (status, U, vals): the fleet's touched DOFs and block values (as _fleet_step).
     """
     U, vals = _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
@@ -101,9 +114,14 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
         P[i] = P[i] * wload + out[i]
     if not (_finite(P) and _finite(vals)):
         return NON_FINITE, U, vals
+    # G must cover every touched DOF for the direct correction; GMRES does not read G
+    covered = True
     for i in range(U.shape[0]):
         if pos[U[i]] < 0:
-            return EXTEND, U, vals
+            covered = False
+            break
+    if not covered and correction == 1:
+        return EXTEND, U, vals
     # the packed blocks (PackedBlocks' layout) straight from the fleet's vals
     nveh = meta.shape[0]
     vidx = np.empty(nveh, np.int64)
@@ -125,6 +143,10 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
         _back_full(Up, Ui, Ux, diag, pc, c, xb)
         _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
         return OK, U, vals
+    if not covered:              # the right-hand side, for the packed path if GMRES fails
+        saved = rhs.copy()
+    else:
+        saved = rhs[:0].copy()
     U2, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
                                            Ds, Bs, Cs, Ls, rv, rhs, where)
     mU = U2.shape[0]
@@ -137,7 +159,20 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     nr = nreach[0]
     cols = reach[:nr]
     yU = _back_partial(Up, Ui, Ux, diag, pc, c, rows[:nr], U2, z)
-    w = _woodbury_lowrank(G, pU, Lf, Qf, yU, m_sz, keff, lc)
+    solved = False
+    if correction == 2 or (correction == 0
+                           and _iterative_cheaper(Lp, Up, cols, mU, m_sz, keff)):
+        w, products, solved = _gmres_correction(Lf, Qf, yU, m_sz, keff, lc, Lp, Li, Lx, pr, Up,
+                                                Ui, Ux, diag, pc, cols, rows[:nr], U2, z, cw,
+                                                TOLERANCE, kmax, RESTART)
+        kstats[0] += solved
+        kstats[1] += products
+        kstats[2] += not solved
+    if not solved:
+        if not covered:          # as before the low-rank system: the packed path extends G
+            _put(rhs, 0, saved)
+            return EXTEND, U, vals
+        w = _woodbury_lowrank(G, pU, Lf, Qf, yU, m_sz, keff, lc)
     _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
     _back_full(Up, Ui, Ux, diag, pc, c, xb)
     _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
@@ -312,8 +347,8 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                           cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv,
                           rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree,
                           parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
-                          nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
-                          ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
+                          nreach, x, correction, kstats, cw, kmax, outv, Pv, sbv, rA, yA, ws_U,
+                          ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
                           Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next, kin, look,
                           pre_ok, pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
                           pre_Gu):  # pragma: no cover - compiled
@@ -378,7 +413,7 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                              cC, cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off,
                              nv, rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc,
                              tree, parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach,
-                             rows, nreach, x)
+                             rows, nreach, x, correction, kstats, cw, kmax)
     # the serial remainder: the Woodbury solve, the sparse forward update, the back substitution
     nU, nvals, nact, K = sizes[0], sizes[1], sizes[2], sizes[3]
     nveh = meta.shape[0]
@@ -621,6 +656,8 @@ class CoupledStep:
         self._reach = np.empty(n, np.int64)
         self._rows = np.empty(n, np.int64)
         self._nreach = np.zeros(1, np.int64)
+        # steps corrected by GMRES, its products, its solves that did not converge
+        self.krylov = np.zeros(3, np.int64)
         self._head = (f.coff, f.dofs_e0, f.N0, f.cc, f.ccoff, f.vc, f.vcoff, f.mbb, f.cbb,
                       f.kbb, f.cbv, f.kbv, f.cvb, f.kvb, f.pb, f.pv, f.nvoff, f.Mv, f.Cv, f.Kv,
                       f.mvoff, loc, f.scratch, f.meta, f.sec)
@@ -628,7 +665,8 @@ class CoupledStep:
                              lu._U[2], lu._diag, lu.perm_c, bool(lu._tree), lu._parent,
                              lu._graph[0], lu._graph[1], lu._mark, lu._tag, lu._stack, lu._z,
                              self._c, self._key, self._nkey, self._reach, self._rows,
-                             self._nreach, self.x)
+                             self._nreach, self.x, _CORRECTIONS[s.correction], self.krylov,
+                             np.zeros(n), int(s.krylov_max_products))
         # workspaces of the overlapped step, at their largest: every contact slot a distinct
         # DOF (m_i ≤ w·nc_i) and every contact of full rank (k_i ≤ nc_i)
         nc = np.diff(f.coff)

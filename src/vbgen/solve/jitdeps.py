@@ -33,7 +33,9 @@ CALLERS = {
     "vbgen.coupled.coupling": ("vbgen.coupled.fleet",),
     "vbgen.coupled.fused": ("vbgen.coupled.fleet", "vbgen.solve.integrators",
                             "vbgen.road.lanes", "vbgen.road.roughness",
-                            "vbgen.solve.solvers", "vbgen.solve.sparse_lu"),
+                            "vbgen.solve.solvers", "vbgen.solve.sparse_lu",
+                            "vbgen.solve.krylov"),
+    "vbgen.solve.krylov": ("vbgen.solve.sparse_lu",),
 }
 
 _RECORD = re.compile(r'^DEPENDENCIES_SHA256 = "([0-9a-f]*)"$', re.M)

@@ -46,6 +46,7 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from .sparse_lu import SparseLU, is_symmetric
+from .krylov import MAX_PRODUCTS
 
 __all__ = [
     "CouplingBlock",
@@ -369,15 +370,30 @@ class FastSolver(LinearSolver):
     spread, not by the lane's length; where the vehicles are spread so far that the window
     would take more than ``window_limit`` bytes, it reaches half as far, and so on (at the
     least it is the DOFs touched). ``mode`` = "partial" (default) or "resolve": the correction
-    by a second whole solve (an independent path for tests)."""
+    by a second whole solve (an independent path for tests).
+
+    ``correction`` (the compiled step's, :mod:`vbgen.coupled.fused`): "auto" (default) solves
+    the contacts' low-rank system directly or by GMRES (:mod:`vbgen.solve.krylov`), whichever
+    is expected to cost less (GMRES from some tens of vehicles on the deck); "direct" or
+    "iterative" forces one (a GMRES solve that does not converge within
+    ``krylov_max_products`` products takes the direct one)."""
 
     name = "fast"
 
     def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256,
-                 window_hops: int = WINDOW_HOPS, window_limit: int = FULL_G_BYTES):
+                 window_hops: int = WINDOW_HOPS, window_limit: int = FULL_G_BYTES,
+                 correction: str = "auto", krylov_max_products: int = MAX_PRODUCTS):
         super().__init__()
         if mode not in ("partial", "resolve"):
             raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
+        if correction not in ("auto", "direct", "iterative"):
+            raise ValueError("FastSolver correction must be auto, direct or iterative, not "
+                             f"{correction!r}")
+        self.correction = correction
+        if int(krylov_max_products) < 1:
+            raise ValueError("FastSolver krylov_max_products must be at least 1, not "
+                             f"{krylov_max_products!r}")
+        self.krylov_max_products = int(krylov_max_products)
         self.memory_limit = _memory_budget() if memory_limit is None else int(memory_limit)
         self.mode = mode
         self.block = int(block)
