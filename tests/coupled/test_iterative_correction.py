@@ -150,3 +150,30 @@ def test_auto_keeps_the_direct_correction_for_a_few_vehicles(tmp_path):
     assert t_au["iterative_steps"] == 0 and t_au["compiled_steps"] > 0
     assert np.array_equal(U_au, U_di)
 
+
+def test_the_scenario_chooses_the_correction(tmp_path):
+    """``solver: {name: fast, correction: ...}`` reaches the solver (summary.json's timers count
+    the GMRES steps); ``--solver reference`` over such a file drops the fast solver's option."""
+    from vbgen import simulate
+
+    (tmp_path / "bridge.yaml").write_text(BRIDGE, encoding="utf-8")
+    vs = [{"name": f"v{i}", "module": "vbgen_generated.quarter_car", "lane": lane,
+           "start": 30.0 - 4.0 * i, "speed": 15.0}
+          for i, lane in enumerate(("north", "south", "north", "south"))]
+    runs = {}
+    for correction in ("iterative", "direct", None):
+        sc = {"bridge": "bridge.yaml", "vehicles": vs, "static_run": False,
+              "integrator": {"method": "newmark", "dt": DT}, "end": {"time": 0.2},
+              "solver": {"name": "fast", "correction": correction or "iterative"}}
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            res = simulate(sc, base_dir=tmp_path, progress=False,
+                           **({} if correction else {"solver": "reference"}))
+        assert res.summary["complete"]
+        runs[correction] = (res.summary["timers"],
+                            np.asarray(res.dataset["contact_force"].values, float))
+    assert runs["iterative"][0]["iterative_steps"] > 0
+    assert runs["direct"][0]["iterative_steps"] == 0
+    assert runs[None][0]["compiled_steps"] == 0          # the reference solver's run
+    F_ref = runs[None][1]
+    assert np.abs(runs["iterative"][1] - F_ref).max() <= 1e-8 * np.abs(F_ref).max()

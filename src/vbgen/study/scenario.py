@@ -181,8 +181,9 @@ def load_scenario(scenario, *, base_dir=None, solver: str | None = None) -> Scen
                      else _vehicles_section(root, base, lanes, bridge is not None, problems))
     inode, method, iparams, dt = _integrator_section(root, problems)
     solver_name, solver_options = _solver_section(root, problems)
-    if solver is not None:
-        solver_name = solver
+    if solver is not None and solver != solver_name:
+        # another solver than the file's: the file's options are those of its own solver
+        solver_name, solver_options = solver, {}
     end = _end_section(root, problems)
     bridge_modes = number(root, "bridge_modes", problems, integer=True, nonneg=True, default=3,
                           unit="the number of bridge modes the time step must resolve")
@@ -515,8 +516,14 @@ def _integrator_section(root: Node, problems) -> tuple[Node | None, str, dict, f
     return inode, method, iparams, dt
 
 
+#: ``solver: {name: fast, correction: ...}``: the fast solver's Woodbury correction
+#: (solvers.FastSolver; docs/scenario-format.md).
+CORRECTIONS = ("auto", "direct", "iterative")
+
+
 def _solver_section(root: Node, problems) -> tuple[str, dict]:
-    """``solver:`` (a name, or {name, modes}) → (solver name, its options)."""
+    """``solver:`` (a name, {name: modal, modes} or {name: fast, correction}) → (solver name,
+    its options)."""
     solver_name, solver_options = "fast", {}
     snode = root.get("solver")
     if snode is None:
@@ -524,12 +531,29 @@ def _solver_section(root: Node, problems) -> tuple[str, dict]:
     if isinstance(snode.value, str):
         solver_name = snode.value
     elif snode.is_map():
-        unknown_keys(snode, {"name", "modes"}, problems, "solver")
+        unknown_keys(snode, {"name", "modes", "correction"}, problems, "solver")
         solver_name = snode.value.get("name", "fast")
         modes = number(snode, "modes", problems, integer=True, positive=True,
                        unit="the number of bridge modes of the modal solver")
         if modes is not None:
-            solver_options["n_modes"] = modes
+            if solver_name == "modal":
+                solver_options["n_modes"] = modes
+            else:
+                problems.append(snode.get("modes").problem(
+                    f"'modes' is an option of the modal solver, not of {solver_name!r}",
+                    "remove it, or set name: modal"))
+        cnode = snode.get("correction")
+        if cnode is not None:
+            if solver_name != "fast":
+                problems.append(cnode.problem(
+                    f"'correction' is an option of the fast solver, not of {solver_name!r}",
+                    "remove it, or set name: fast"))
+            elif not isinstance(cnode.value, str) or cnode.value not in CORRECTIONS:
+                problems.append(cnode.problem(
+                    f"unknown correction {cnode.value!r}",
+                    f"use one of {', '.join(CORRECTIONS)} (auto: the solver chooses)"))
+            else:
+                solver_options["correction"] = cnode.value
     else:
         solver_name = snode.value
     if not isinstance(solver_name, str) or solver_name not in SOLVER_NAMES:
