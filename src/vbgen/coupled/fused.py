@@ -44,20 +44,21 @@ from vbgen.solve.solvers import (FastSolver, _first_unique, _gather_G, _lf_times
                                    _woodbury_lowrank, _woodbury_matrix, _woodbury_rhs)
 from vbgen.solve.sparse_lu import (_back_full, _back_partial, _forward_full, _forward_sparse,
                                      _reach, _tree_reach)
-from vbgen.solve.krylov import RESTART, TOLERANCE, _gmres_correction, _iterative_cheaper
+from vbgen.solve.krylov import (MIN_CONTACTS, RESTART, TOLERANCE, _gmres_correction,
+                                _iterative_cheaper)
 
 __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "00c5a071c1db6c3f4d7fb93b76258a3733e8efed54ddc965b9287641c4c35d8d"
+DEPENDENCIES_SHA256 = "c74b921fa58b78de55b20712f8532a7ff289f222f9c0e3d596449701b4ca8c5b"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
 #: Status codes of :func:`_coupled_step`.
 OK, NON_FINITE, EXTEND = 0, 1, 2
 
-#: ``FastSolver.correction`` → :func:`_coupled_step`'s ``correction`` code.
+#: ``FastSolver.correction`` → :func:`_coupled_step_krylov`'s ``correction`` code.
 _CORRECTIONS = {"auto": 0, "direct": 1, "iterative": 2}
 
 
@@ -82,8 +83,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
                   pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC, cK, skip_k,
                   voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv, rv_off, where, pos,
                   G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree, parent, gptr, gind, mark, tag,
-                  stack, z, c, key, nkey, reach, rows, nreach, x, correction, kstats, cw,
-                  kmax):  # pragma: no cover - compiled
+                  stack, z, c, key, nkey, reach, rows, nreach, x):  # pragma: no cover - compiled
     """One step's coupled-only work, in the order of ``run`` + ``FastSolver._packed_step``.
 
     1. ``_fleet_step``: every vehicle's effective blocks, its terms of M·hM + C·hC (+ K·hK)
@@ -97,14 +97,6 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
        substitution, the Woodbury correction w, the sparse forward update, the whole back
        substitution into x[:nb] and the vehicles' back substitution into x[nb:].
 
-    The Woodbury correction w is direct (the K×K matrix and its LU) or by GMRES with the
-    partial solves as its products (:mod:`vbgen.solve.krylov`): ``correction`` 0 chooses
-    the one expected to be cheaper, 1 always the direct one, 2 GMRES whenever it converges.
-    ``kstats`` counts the steps corrected by GMRES, its products and the solves that did not
-    converge (that step then took the direct correction) within ``kmax`` products; ``cw`` is
-    n-long scratch of zeros. G need not cover the touched DOFs of a step that GMRES corrects (no window move); a step
-    that needs the direct correction and is not covered returns EXTEND with P as it was.
-
     Returns (status, U, vals): the fleet's touched DOFs and block values (as _fleet_step).
     """
     U, vals = _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
@@ -114,14 +106,9 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
         P[i] = P[i] * wload + out[i]
     if not (_finite(P) and _finite(vals)):
         return NON_FINITE, U, vals
-    # G must cover every touched DOF for the direct correction; GMRES does not read G
-    covered = True
     for i in range(U.shape[0]):
         if pos[U[i]] < 0:
-            covered = False
-            break
-    if not covered and correction == 1:
-        return EXTEND, U, vals
+            return EXTEND, U, vals
     # the packed blocks (PackedBlocks' layout) straight from the fleet's vals
     nveh = meta.shape[0]
     vidx = np.empty(nveh, np.int64)
@@ -143,10 +130,86 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
         _back_full(Up, Ui, Ux, diag, pc, c, xb)
         _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
         return OK, U, vals
-    if not covered:              # the right-hand side, for the packed path if GMRES fails
-        saved = rhs.copy()
-    else:
-        saved = rhs[:0].copy()
+    U2, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
+                                           Ds, Bs, Cs, Ls, rv, rhs, where)
+    mU = U2.shape[0]
+    pU = np.empty(mU, np.int64)
+    for i in range(mU):
+        pU[i] = pos[U2[i]]
+    _forward_full(Lp, Li, Lx, pr, rhs, c)
+    _update_reach(U2, pc, pr, tree, parent, gptr, gind, mark, tag, stack, key, nkey, reach,
+                  rows, nreach)
+    nr = nreach[0]
+    cols = reach[:nr]
+    yU = _back_partial(Up, Ui, Ux, diag, pc, c, rows[:nr], U2, z)
+    w = _woodbury_lowrank(G, pU, Lf, Qf, yU, m_sz, keff, lc)
+    _forward_sparse(Lp, Li, Lx, pr, c, cols, U2, w, z)
+    _back_full(Up, Ui, Ux, diag, pc, c, xb)
+    _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
+    return OK, U, vals
+
+
+@njit(cache=_CACHE)
+def _coupled_step_krylov(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
+                         kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                         cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv,
+                         rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree,
+                         parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
+                         nreach, x, correction, kstats, cw, kmax):  # pragma: no cover - compiled
+    """:func:`_coupled_step` whose Woodbury correction may be solved by GMRES, with the partial
+    solves as its products (:mod:`vbgen.solve.krylov`): ``correction`` 0 takes it where
+    :func:`~vbgen.solve.krylov._iterative_cheaper` expects it to cost less than the direct
+    one, 2 always; a solve that does not converge within ``kmax`` products takes the direct
+    correction. ``kstats`` counts the steps corrected by GMRES, its products and the solves
+    that did not converge; ``cw`` is n-long scratch of zeros. G need not cover the touched DOFs
+    of a step that GMRES corrects (no window move); a step that needs the direct correction and
+    is not covered returns EXTEND with P as the packed path needs it.
+
+    Its body repeats :func:`_coupled_step`'s but for the correction, on purpose: a kernel of
+    its own, so that a run that never takes GMRES does not compile it (about 2.5 s, in every
+    first run); the shared first half as a kernel of its own cost more compiling than it saves
+    (a call of 70 arguments returning 14: the three kernels took 13.9 s of their own against
+    4.6 s for the one body, in one run of benchmarks/cold_start_bench.py each), and numba
+    cannot inline it (Python passes more than 30 arguments as a tuple, which numba's inliner
+    refuses). tests/coupled/test_iterative_correction.py runs it with GMRES and with every solve
+    falling back to the direct correction, equal to :func:`_coupled_step`'s runs.
+    """
+    U, vals = _fleet_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
+                          kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,
+                          cK, skip_k, voff, hK, hC, hM, out, P)
+    for i in range(P.shape[0]):
+        P[i] = P[i] * wload + out[i]
+    if not (_finite(P) and _finite(vals)):
+        return NON_FINITE, U, vals
+    # G must cover every touched DOF for the direct correction only (GMRES does not read G)
+    covered = True
+    for i in range(U.shape[0]):
+        if pos[U[i]] < 0:
+            covered = False
+            break
+    # the packed blocks (PackedBlocks' layout) straight from the fleet's vals
+    nveh = meta.shape[0]
+    vidx = np.empty(nveh, np.int64)
+    m_sz = np.empty(nveh, np.int64)
+    k_sz = np.empty(nveh, np.int64)
+    nact = _active_vehicles(meta, vidx, m_sz, k_sz)
+    vidx, m_sz, k_sz = vidx[:nact], m_sz[:nact], k_sz[:nact]
+    tD = sec[0]
+    tB = sec[1]
+    Ds = vals[:tD]
+    Bs = vals[tD: tD + tB]
+    Cs = vals[tD + tB: tD + 2 * tB]
+    Ls = vals[tD + 2 * tB:]
+    rhs = P[:nb]                 # a view: P is not read again after the checks above
+    rv = P[nb:]
+    xb = x[:nb]
+    if nact == 0:
+        _forward_full(Lp, Li, Lx, pr, rhs, c)
+        _back_full(Up, Ui, Ux, diag, pc, c, xb)
+        _put(x, nb, _vehicle_back(ainv, ainv_off, nv, rv_off, vidx, m_sz, U, Cs, rv, xb))
+        return OK, U, vals
+    # the right-hand side as it is now, for the packed path if the step must hand back
+    saved = rhs[:0].copy() if covered else rhs.copy()
     U2, lc, Lf, Qf, keff = _lowrank_system(ainv, ainv_off, nv, rv_off, vidx, m_sz, k_sz, U,
                                            Ds, Bs, Cs, Ls, rv, rhs, where)
     mU = U2.shape[0]
@@ -160,8 +223,7 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     cols = reach[:nr]
     yU = _back_partial(Up, Ui, Ux, diag, pc, c, rows[:nr], U2, z)
     solved = False
-    if correction == 2 or (correction == 0
-                           and _iterative_cheaper(Lp, Up, cols, mU, m_sz, keff)):
+    if correction == 2 or _iterative_cheaper(Lp, Up, cols, mU, m_sz, keff):
         w, products, solved = _gmres_correction(Lf, Qf, yU, m_sz, keff, lc, Lp, Li, Lx, pr, Up,
                                                 Ui, Ux, diag, pc, cols, rows[:nr], U2, z, cw,
                                                 TOLERANCE, kmax, RESTART)
@@ -347,8 +409,8 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                           cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off, nv,
                           rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc, tree,
                           parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach, rows,
-                          nreach, x, correction, kstats, cw, kmax, outv, Pv, sbv, rA, yA, ws_U,
-                          ws_lc, ws_vals, ws_Lf, ws_Qf, ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
+                          nreach, x, outv, Pv, sbv, rA, yA, ws_U, ws_lc, ws_vals, ws_Lf, ws_Qf,
+                          ws_LU, ws_piv, ws_gB, ws_rB, ws_rv, ws_i, sizes, flags, products, Mp,
                           Mi, Mx, Cp, Ci, Cx, Kp, Ki, Kx, useC, useK, t_next, kin, look,
                           pre_ok, pre_n, pre_Uf, pre_mstart, pre_kc, pre_U2, pre_pU,
                           pre_Gu):  # pragma: no cover - compiled
@@ -413,7 +475,7 @@ def _coupled_step_overlap(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, 
                              cC, cK, skip_k, voff, hK, hC, hM, out, P, wload, nb, ainv, ainv_off,
                              nv, rv_off, where, pos, G, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc,
                              tree, parent, gptr, gind, mark, tag, stack, z, c, key, nkey, reach,
-                             rows, nreach, x, correction, kstats, cw, kmax)
+                             rows, nreach, x)
     # the serial remainder: the Woodbury solve, the sparse forward update, the back substitution
     nU, nvals, nact, K = sizes[0], sizes[1], sizes[2], sizes[3]
     nveh = meta.shape[0]
@@ -639,8 +701,10 @@ class CoupledStep:
         lu = s.factor
         n = lu.n
         self.fleet, self.solver, self.n = f, s, n
-        if overlap is None:
-            overlap = _overlap_default(lu)
+        if overlap is None:      # the overlapped step keeps the direct correction
+            overlap = _overlap_default(lu) and not (
+                s.correction == "iterative"
+                or (s.correction == "auto" and int(f.coff[-1]) >= MIN_CONTACTS))
         self.overlap = bool(overlap)
         self.overlapped = 0      # steps whose two parts ran side by side
         # two tasks: more threads would only wait at the barrier (read once: the call that
@@ -665,8 +729,14 @@ class CoupledStep:
                              lu._U[2], lu._diag, lu.perm_c, bool(lu._tree), lu._parent,
                              lu._graph[0], lu._graph[1], lu._mark, lu._tag, lu._stack, lu._z,
                              self._c, self._key, self._nkey, self._reach, self._rows,
-                             self._nreach, self.x, _CORRECTIONS[s.correction], self.krylov,
-                             np.zeros(n), int(s.krylov_max_products))
+                             self._nreach, self.x)
+        # the step that may correct by GMRES (its own kernel: runs that never take GMRES do
+        # not compile it): forced, or by the solver's choice for a fleet of many contacts
+        ncontacts = int(f.coff[-1])
+        self.krylov_step = (s.correction == "iterative"
+                            or (s.correction == "auto" and ncontacts >= MIN_CONTACTS))
+        self._krylov_args = (_CORRECTIONS[s.correction], self.krylov, np.zeros(n),
+                             int(s.krylov_max_products))
         # workspaces of the overlapped step, at their largest: every contact slot a distinct
         # DOF (m_i ≤ w·nc_i) and every contact of full rank (k_i ≤ nc_i)
         nc = np.diff(f.coff)
@@ -741,6 +811,8 @@ class CoupledStep:
             if flags[2] == 0:
                 self.fleet.tag[0] = t_next
                 self._pre_t = t_next
+        elif self.krylov_step:
+            st, U, vals = _coupled_step_krylov(*args, *self._krylov_args)
         else:
             st, U, vals = _coupled_step(*args)
         self.fleet.vals = vals

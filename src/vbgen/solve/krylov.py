@@ -31,7 +31,7 @@ from numba import njit
 from vbgen.solve import jitdeps
 from vbgen.solve.sparse_lu import _back_partial, _forward_sparse
 
-__all__ = ["TOLERANCE", "MAX_PRODUCTS", "RESTART"]
+__all__ = ["TOLERANCE", "MAX_PRODUCTS", "RESTART", "MIN_CONTACTS"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
@@ -48,6 +48,11 @@ TOLERANCE = 1e-13
 MAX_PRODUCTS = 120
 #: Krylov vectors kept before a restart.
 RESTART = 40
+#: Contacts of a fleet (all its vehicles' together) below which the solver's own choice
+#: ("auto") never takes GMRES, so that such runs do not compile it (about 2.5 s): with 100
+#: contacts on the deck the direct correction was the cheaper on every deck measured
+#: (docs/performance.md, "Many vehicles: the correction by GMRES").
+MIN_CONTACTS = 150
 
 
 @njit(cache=_CACHE, no_cpython_wrapper=True)
@@ -240,8 +245,10 @@ def _gmres_correction(Lf, Qf, yU, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, d
 #: took 4–7 to 1e-13 on the decks measured, the true residual's product included).
 EXPECTED_PRODUCTS = 8
 #: How much slower an operation of the sparse solves runs than one of the direct correction's
-#: dense loops (measured on the 9 845-DOF grillage: 0.6 against 2.8 GFlop/s; the sparse solves
-#: wait on memory, the dense loops stream through it).
+#: dense loops (on the 9 845-DOF grillage with ten trucks, docs/performance.md, "Many vehicles
+#: on one deck": a partial solve did some 45 000 multiply-adds in 0.07 ms, the direct
+#: correction some 1.4 million in 0.5 ms, 0.6 against 2.8 per ns; the sparse solves wait on
+#: memory, the dense loops stream through it).
 SPARSE_WEIGHT = 4.0
 
 
