@@ -6,6 +6,7 @@ most 3×").
     python benchmarks/many_vehicles_bench.py --trucks 10 --lanes 1 --threads 2
     python benchmarks/many_vehicles_bench.py --trucks 100 --steps 60
     python benchmarks/many_vehicles_bench.py --decay     # how fast G falls off along the deck
+    python benchmarks/many_vehicles_bench.py --trucks 10 30 100 --accuracy 40   # GMRES's digits
 
 The deck is benchmarks/solve_bench.py's grillage (five girders 2.5 m apart, a cross beam at
 every 2 m station, 668 m continuous over spans of 40 m; 9 845 free DOFs) with a lane on each
@@ -13,10 +14,12 @@ girder, lanes 1, 3, 5 one way and 2, 4 the other. ``--trucks`` tractor–trailer
 (vehicles/tractor_trailer.yaml: 17 DOFs, 10 tyres) are dealt to the first ``--lanes`` lanes in
 turn, rows 30 m apart, at 80 km/h on a smooth road; Wilson-θ, dt = 5 ms, the fast solver.
 
-Printed per case, side by side in one process: the coupled step and the bridge-alone step
-(the same factorisation, history products and update; solve_bench's loop), each as the
-difference of a run of n and of n/3 steps over the extra steps (so the solver's set-up is not
-in it), alternated ``--repeat`` times, with the ratio of each pair; then, from one step's
+Printed per case, side by side in one process: the coupled step with the fast solver's own
+choice of correction (direct or GMRES, vbgen.solve.krylov), the same with the direct one
+always, and the bridge-alone step (the same factorisation, history products and update;
+solve_bench's loop), each as the difference of a run of n and of n/3 steps over the extra
+steps (so the solver's set-up is not in it), alternated ``--repeat`` times, with the ratio of
+each round; then, from one step's
 data, the pieces of the exact Woodbury correction each on its own: the contacts' low-rank
 system, gathering G_UU, forming I + Qf G_UU Lf, and its LU solve. docs/performance.md,
 "Many vehicles on one deck".
@@ -81,18 +84,22 @@ def scenario(folder: Path, trucks: int, lanes: int, steps: int, dt: float = DT):
         return load_scenario(sc, base_dir=folder)
 
 
-def coupled_step(sc, n: int) -> tuple[float, dict]:
-    """Seconds per coupled step (difference of runs of n and n // 3 steps) and the run's
-    compiled/overlapped counts."""
+COUNTS = ("compiled_steps", "overlapped_steps", "iterative_steps", "krylov_products",
+          "krylov_fallbacks")
+
+
+def coupled_step(sc, n: int, correction: str = "auto") -> tuple[float, dict]:
+    """Seconds per coupled step (difference of runs of n and n // 3 steps) with the fast
+    solver's ``correction`` ("auto": its own choice, "direct", "iterative"), and the longer
+    run's counts (compiled, overlapped and GMRES-corrected steps, GMRES's products)."""
     br, integ = sc.bridge, sc.integrator
     walls = []
     for steps in (max(n // 3, 1), n):
         log = run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), integ,
-                  solvers.make_solver("fast"), steps)
+                  solvers.make_solver("fast", correction=correction), steps)
         walls.append((log.timers["loop"], log.steps_done))
     (w1, s1), (w2, s2) = walls
-    return (w2 - w1) / max(s2 - s1, 1), {k: log.timers[k]
-                                          for k in ("compiled_steps", "overlapped_steps")}
+    return (w2 - w1) / max(s2 - s1, 1), {k: log.timers[k] for k in COUNTS}
 
 
 def alone_step(sc, factor, n: int) -> float:
@@ -146,6 +153,29 @@ def pieces(sc) -> dict:
             "whole correction": per_call(woodbury, *seen["woodbury"])}
 
 
+def accuracy(sc, steps: int) -> dict:
+    """Whole runs of ``steps`` steps with the correction forced to GMRES, forced direct, and
+    the reference solver: the largest displacement difference of each pair over the run,
+    relative to the reference run's largest displacement, and the GMRES run's counts."""
+    br = sc.bridge
+    runs = {}
+    for name, solver in (("iterative", solvers.FastSolver(correction="iterative")),
+                         ("direct", solvers.FastSolver(correction="direct")),
+                         ("reference", solvers.make_solver("reference"))):
+        us = []
+        log = run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), sc.integrator, solver, steps,
+                  record=lambda k, state, forces: us.append(state.u.copy()))
+        runs[name] = (np.array(us), log.timers)
+    ref = runs["reference"][0]
+    scale = np.abs(ref).max()
+    t = runs["iterative"][1]
+    return {"GMRES against direct": np.abs(runs["iterative"][0] - runs["direct"][0]).max() / scale,
+            "GMRES against reference": np.abs(runs["iterative"][0] - ref).max() / scale,
+            "direct against reference": np.abs(runs["direct"][0] - ref).max() / scale,
+            "GMRES steps": t["iterative_steps"], "products": t["krylov_products"],
+            "fallbacks": t["krylov_fallbacks"]}
+
+
 def decay(folder: Path) -> None:
     """How fast the deck's responses fall off along it: |G| = |A_b⁻¹| between the vertical DOF
     of the middle girder at mid-length and the vertical DOFs of three girders further along,
@@ -181,6 +211,8 @@ def main(argv=None) -> int:
                     help="only print how fast the deck's responses G fall off along it")
     ap.add_argument("--threads", type=int, default=1,
                     help="numba threads (default 1; 2 lets a one-lane step overlap its parts)")
+    ap.add_argument("--accuracy", type=int, default=0, metavar="STEPS",
+                    help="only compare whole runs of STEPS steps: GMRES, direct, reference")
     args = ap.parse_args(argv)
     if not 1 <= args.lanes <= 5:
         ap.error("--lanes must be 1 to 5")
@@ -188,6 +220,19 @@ def main(argv=None) -> int:
     if args.decay:
         with tempfile.TemporaryDirectory() as tmp:
             decay(Path(tmp))
+        return 0
+    if args.accuracy:
+        print("| trucks | GMRES against direct | GMRES against reference | direct against "
+              "reference | GMRES steps | products | fallbacks |")
+        print("|---|---|---|---|---|---|---|")
+        with tempfile.TemporaryDirectory() as tmp:
+            for n in args.trucks:
+                folder = Path(tmp) / f"t{n}"
+                folder.mkdir()
+                a = accuracy(scenario(folder, n, min(args.lanes, n), args.accuracy),
+                             args.accuracy)
+                print(f"| {n} | " + " | ".join(f"{a[k]:.1e}" for k in list(a)[:3]) + " | "
+                      + " | ".join(str(a[k]) for k in list(a)[3:]) + " |", flush=True)
         return 0
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
@@ -200,23 +245,27 @@ def main(argv=None) -> int:
                 solvers.make_solver("fast"), 3)                   # numba's kernels loaded
             warm = solvers.make_solver("fast")
             run(CoupledSystem(br.M, br.C, br.K, sc.vehicles), sc.integrator, warm, 2)
-            pairs = []
+            rounds = []
             for _ in range(args.repeat):
                 tc, counts = coupled_step(sc, args.steps)
-                pairs.append((tc, alone_step(sc, warm.factor, args.steps)))
-            rows.append((n, min(args.lanes, n), br.ndof, pairs, counts, pieces(sc)))
+                td, _ = coupled_step(sc, args.steps, "direct")
+                rounds.append((tc, td, alone_step(sc, warm.factor, args.steps)))
+            rows.append((n, min(args.lanes, n), br.ndof, rounds, counts, pieces(sc)))
             print(f"{n} truck(s) done", flush=True)
     print(f"\nnumba threads {numba.get_num_threads()}; steps {args.steps} (and {args.steps // 3}); "
-          f"medians of {args.repeat} alternated pairs\n")
-    print("| trucks | lanes | bridge DOFs | coupled step (ms) | bridge alone (ms) | ratio "
-          "| pair ratios | compiled / overlapped steps |")
-    print("|---|---|---|---|---|---|---|---|")
-    for n, lanes, ndof, pairs, counts, _ in rows:
-        tc = statistics.median(p[0] for p in pairs)
-        ta = statistics.median(p[1] for p in pairs)
-        print(f"| {n} | {lanes} | {ndof} | {1e3 * tc:.3f} | {1e3 * ta:.3f} | {tc / ta:.2f} | "
-              + ", ".join(f"{a / b:.2f}" for a, b in pairs)
-              + f" | {counts['compiled_steps']} / {counts['overlapped_steps']} |")
+          f"medians of {args.repeat} alternated rounds; the coupled step with the solver's own "
+          "choice of correction (GMRES or direct) and with the direct one always\n")
+    print("| trucks | lanes | bridge DOFs | coupled step (ms) | its direct-only step (ms) "
+          "| bridge alone (ms) | ratio | direct-only ratio | round ratios "
+          "| compiled / overlapped / GMRES steps | GMRES products a step |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, lanes, ndof, rounds, counts, _ in rows:
+        tc, td, ta = (statistics.median(r[i] for r in rounds) for i in range(3))
+        per = counts["krylov_products"] / max(counts["iterative_steps"], 1)
+        print(f"| {n} | {lanes} | {ndof} | {1e3 * tc:.3f} | {1e3 * td:.3f} | {1e3 * ta:.3f} | "
+              f"{tc / ta:.2f} | {td / ta:.2f} | " + ", ".join(f"{c / a:.2f}" for c, _, a in rounds)
+              + f" | {counts['compiled_steps']} / {counts['overlapped_steps']} / "
+              f"{counts['iterative_steps']} | {per:.1f} |")
     print("\nThe exact correction's pieces, each alone on one step's data (ms per call):\n")
     keys = [k for k in rows[0][5] if k not in ("touched DOFs", "contact columns", "G DOFs")]
     print("| trucks | touched DOFs | contact columns | G DOFs | " + " | ".join(keys) + " |")

@@ -4,11 +4,13 @@ Runs the shipped example ``examples/ting_kau/traffic.yaml`` (two-way traffic on 
 Kau-like bridge) with its entries over ``--duration`` seconds, then the same bridge alone in
 vbgen's time loop (no vehicle, the same integrator, step and fast solver) for
 ``--alone-steps`` steps, alternated ``--repeat`` times, and prints per run: the stream
-(vehicles, steps, stretches, the most vehicles at once, compiled steps), the loop's time per
-step, the bridge-alone step and their ratio, the process's peak memory. docs/performance.md,
-"Traffic streams".
+(vehicles, steps, stretches, the most vehicles at once, compiled steps, the steps whose
+correction GMRES solved), the loop's time per step, the bridge-alone step and their ratio, the
+process's peak memory. ``--correction`` runs the stream with each of the fast solver's
+corrections in every round (auto, direct, iterative). docs/performance.md, "Traffic streams".
 
     python benchmarks/traffic_bench.py --duration 600 --repeat 1
+    python benchmarks/traffic_bench.py --duration 120 --repeat 2 --correction direct iterative
 """
 
 from __future__ import annotations
@@ -25,13 +27,16 @@ ROOT = Path(__file__).resolve().parents[1]
 EXAMPLE = ROOT / "examples" / "ting_kau" / "traffic.yaml"
 
 
-def stream_run(duration: float) -> dict:
-    """The example with entries over ``duration`` s: its summary's figures."""
+def stream_run(duration: float, correction: str = "auto") -> dict:
+    """The example with entries over ``duration`` s, the fast solver's ``correction`` (auto,
+    direct or iterative: docs/scenario-format.md, "Solvers"): its summary's figures."""
     from vbgen import simulate
     from vbgen.yamlio import load_yaml, to_plain
 
     data = copy.deepcopy(to_plain(load_yaml(EXAMPLE).value))
     data["traffic"]["duration"] = float(duration)
+    if correction != "auto":
+        data["solver"] = {"name": "fast", "correction": correction}
     t0 = time.perf_counter()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")       # the case study's coarse step, lift-off: known
@@ -45,7 +50,9 @@ def stream_run(duration: float) -> dict:
             "vehicles": s["traffic"]["vehicles"], "stretches": s["traffic"]["stretches"],
             "most": s["traffic"]["most_vehicles_at_once"], "compiled": t["compiled_steps"],
             "loop": t["loop"], "step": (t["loop"] - setup) / s["steps"], "solve": t["solve"],
-            "record": t["record"], "cuts": t.get("stream_cuts", 0.0)}
+            "record": t["record"], "cuts": t.get("stream_cuts", 0.0),
+            # the steps whose correction GMRES solved (vbgen.solve.krylov), its products
+            "gmres": t.get("iterative_steps", 0), "products": t.get("krylov_products", 0)}
 
 
 def alone_run(n_steps: int) -> float:
@@ -73,6 +80,9 @@ def main() -> None:
     ap.add_argument("--duration", type=float, default=600.0, help="s of entries (default 600)")
     ap.add_argument("--alone-steps", type=int, default=5000, help="steps of the bridge alone")
     ap.add_argument("--repeat", type=int, default=1, help="rounds (default 1)")
+    ap.add_argument("--correction", nargs="+", default=["auto"],
+                    choices=("auto", "direct", "iterative"),
+                    help="the fast solver's correction(s), each run in every round (default auto)")
     args = ap.parse_args()
     from threadpoolctl import threadpool_limits
 
@@ -80,21 +90,28 @@ def main() -> None:
     with threadpool_limits(1):
         alone_run(50)                      # untimed: numba's kernels loaded, the model read
         for r in range(args.repeat):
-            s = stream_run(args.duration)
-            a = alone_run(args.alone_steps)
-            rows.append((s, a))
+            for correction in args.correction:
+                s = stream_run(args.duration, correction)
+                s["correction"] = correction
+                a = alone_run(args.alone_steps)
+                rows.append((s, a))
             print(f"round {r + 1}/{args.repeat} done", flush=True)
-    print("\n| entries (s) | vehicles | steps | stretches | most at once | compiled steps | loop (s) "
+    print("\n| correction | entries (s) | vehicles | steps | stretches | most at once | compiled steps "
+          "| GMRES steps (products a step) | loop (s) "
           "| stream step (ms) | bridge alone (ms) | ratio | solve (s) | record (s) | cuts (s) "
           "| whole run (s) | complete |")
-    print("|" + "---|" * 15)
+    print("|" + "---|" * 17)
     for s, a in rows:
-        print(f"| {args.duration:g} | {s['vehicles']} | {s['steps']} | {s['stretches']} | "
-              f"{s['most']} | {s['compiled']} | {s['loop']:.1f} | {s['step'] * 1e3:.3f} | "
+        per = s["products"] / max(s["gmres"], 1)
+        print(f"| {s['correction']} | {args.duration:g} | {s['vehicles']} | {s['steps']} | {s['stretches']} | "
+              f"{s['most']} | {s['compiled']} | {s['gmres']} ({per:.1f}) | {s['loop']:.1f} | "
+              f"{s['step'] * 1e3:.3f} | "
               f"{a * 1e3:.3f} | {s['step'] / a:.2f} | {s['solve']:.1f} | {s['record']:.1f} | "
               f"{s['cuts']:.1f} | {s['wall']:.1f} | {s['complete']} |")
-    if len(rows) > 1:
-        print(f"\nmedian ratio {statistics.median(s['step'] / a for s, a in rows):.2f}")
+    for correction in args.correction:
+        ratios = [s["step"] / a for s, a in rows if s["correction"] == correction]
+        if len(ratios) > 1:
+            print(f"\nmedian ratio ({correction}) {statistics.median(ratios):.2f}")
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"peak memory of the process (maxrss): {peak:.0f} MB")
 
