@@ -51,7 +51,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "c74b921fa58b78de55b20712f8532a7ff289f222f9c0e3d596449701b4ca8c5b"
+DEPENDENCIES_SHA256 = "1070ce0a0c61797de6bbafb8b14a83044e3614905bfbfc254b08a3032c6b7b47"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

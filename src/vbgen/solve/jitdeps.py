@@ -35,7 +35,7 @@ CALLERS = {
                             "vbgen.road.lanes", "vbgen.road.roughness",
                             "vbgen.solve.solvers", "vbgen.solve.sparse_lu",
                             "vbgen.solve.krylov"),
-    "vbgen.solve.krylov": ("vbgen.solve.sparse_lu",),
+    "vbgen.solve.krylov": ("vbgen.solve.solvers", "vbgen.solve.sparse_lu"),
 }
 
 _RECORD = re.compile(r'^DEPENDENCIES_SHA256 = "([0-9a-f]*)"$', re.M)

@@ -29,13 +29,14 @@ import numpy as np
 from numba import njit
 
 from vbgen.solve import jitdeps
+from vbgen.solve.solvers import _woodbury_rhs
 from vbgen.solve.sparse_lu import _back_partial, _forward_sparse
 
 __all__ = ["TOLERANCE", "MAX_PRODUCTS", "RESTART", "MIN_CONTACTS"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "c3f5c77e6e8967080f27acafbbd63745d1c50cba4eee6baae111285c1e0158bd"
+DEPENDENCIES_SHA256 = "64a1df441d7a35d7e892b12cec821591a965f190a850668318f7b66c85277d0f"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -56,14 +57,10 @@ MIN_CONTACTS = 150
 
 
 @njit(cache=_CACHE, no_cpython_wrapper=True)
-def _contact_product(v, out, u, Lf, Qf, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, diag,
-                     pc, cols, rows, U2, z, cw):  # pragma: no cover - compiled
-    """out = (I + Qf G_UU Lf) v with G_UU u = (A_b⁻¹ E_U u)_U by the partial solves over the
-    reach (``cols`` ascending, ``rows`` descending). Lf and Qf are read over each vehicle's
-    own rows and columns only (``loc``, as ``solvers._woodbury_rhs``). ``u`` is |U| scratch;
-    ``z`` and ``cw`` are n-long scratch, ``cw`` zero on ``cols`` before and after."""
-    mU = u.shape[0]
-    for r in range(mU):
+def _lf_blocks(Lf, v, m_sz, k_sz, loc, u):  # pragma: no cover - compiled
+    """u = Lf v over each vehicle's own rows and columns of Lf (``loc``); vehicles sharing a
+    DOF add into its row."""
+    for r in range(u.shape[0]):
         u[r] = 0.0
     at = 0
     col = 0
@@ -78,6 +75,16 @@ def _contact_product(v, out, u, Lf, Qf, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui,
             u[lr] += acc
         at += m
         col += k
+
+
+@njit(cache=_CACHE, no_cpython_wrapper=True)
+def _contact_product(v, out, u, Lf, Qf, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, diag,
+                     pc, cols, rows, U2, z, cw):  # pragma: no cover - compiled
+    """out = (I + Qf G_UU Lf) v with G_UU u = (A_b⁻¹ E_U u)_U by the partial solves over the
+    reach (``cols`` ascending, ``rows`` descending). Lf and Qf are read over each vehicle's
+    own rows and columns only (``loc``, as ``solvers._woodbury_rhs``). ``u`` is |U| scratch;
+    ``z`` and ``cw`` are n-long scratch, ``cw`` zero on ``cols`` before and after."""
+    _lf_blocks(Lf, v, m_sz, k_sz, loc, u)
     # cw = −L⁻¹ Pr E_U u over the reach, then y = (Pc U⁻¹ cw)_U = −G_UU u
     _forward_sparse(Lp, Li, Lx, pr, cw, cols, U2, u, z)
     y = _back_partial(Up, Ui, Ux, diag, pc, cw, rows, U2, z)
@@ -128,21 +135,7 @@ def _gmres_correction(Lf, Qf, yU, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, d
     K = Lf.shape[1]
     mU = Lf.shape[0]
     u = np.empty(mU)
-    # b = Qf y_U over each vehicle's block
-    b = np.zeros(K)
-    at = 0
-    col = 0
-    for i in range(m_sz.shape[0]):
-        m = m_sz[i]
-        k = k_sz[i]
-        for j in range(k):
-            acc = 0.0
-            for r in range(m):
-                lr = loc[at + r]
-                acc += Qf[col + j, lr] * yU[lr]
-            b[col + j] = acc
-        at += m
-        col += k
+    b = _woodbury_rhs(Qf, yU, m_sz, k_sz, loc)        # Qf y_U over each vehicle's block
     x = np.zeros(K)
     w = np.zeros(mU)
     bnorm = _norm(b)
@@ -224,20 +217,8 @@ def _gmres_correction(Lf, Qf, yU, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, d
         for i in range(K):
             r[i] = b[i] - r[i]
         beta = _norm(r)
-    if converged:                     # w = Lf x over each vehicle's block
-        at = 0
-        col = 0
-        for i in range(m_sz.shape[0]):
-            m = m_sz[i]
-            k = k_sz[i]
-            for q in range(m):
-                lr = loc[at + q]
-                acc = 0.0
-                for j in range(k):
-                    acc += Lf[lr, col + j] * x[col + j]
-                w[lr] += acc
-            at += m
-            col += k
+    if converged:
+        _lf_blocks(Lf, x, m_sz, k_sz, loc, w)
     return w, products, converged
 
 

@@ -46,7 +46,6 @@ import scipy.sparse.linalg as spla
 from numba import njit
 
 from .sparse_lu import SparseLU, is_symmetric
-from .krylov import MAX_PRODUCTS
 
 __all__ = [
     "CouplingBlock",
@@ -376,13 +375,13 @@ class FastSolver(LinearSolver):
     the contacts' low-rank system directly or by GMRES (:mod:`vbgen.solve.krylov`), whichever
     is expected to cost less (GMRES from some tens of vehicles on the deck); "direct" or
     "iterative" forces one (a GMRES solve that does not converge within
-    ``krylov_max_products`` products takes the direct one)."""
+    ``krylov_max_products`` products, default ``krylov.MAX_PRODUCTS``, takes the direct one)."""
 
     name = "fast"
 
     def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256,
                  window_hops: int = WINDOW_HOPS, window_limit: int = FULL_G_BYTES,
-                 correction: str = "auto", krylov_max_products: int = MAX_PRODUCTS):
+                 correction: str = "auto", krylov_max_products: int | None = None):
         super().__init__()
         if mode not in ("partial", "resolve"):
             raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
@@ -390,6 +389,9 @@ class FastSolver(LinearSolver):
             raise ValueError("FastSolver correction must be auto, direct or iterative, not "
                              f"{correction!r}")
         self.correction = correction
+        if krylov_max_products is None:
+            from .krylov import MAX_PRODUCTS      # (krylov calls this module's kernels)
+            krylov_max_products = MAX_PRODUCTS
         if int(krylov_max_products) < 1:
             raise ValueError("FastSolver krylov_max_products must be at least 1, not "
                              f"{krylov_max_products!r}")
