@@ -90,19 +90,9 @@ def _contact_product(v, out, u, Lf, Qf, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui,
     y = _back_partial(Up, Ui, Ux, diag, pc, cw, rows, U2, z)
     for j in cols:
         cw[j] = 0.0
-    at = 0
-    col = 0
-    for i in range(m_sz.shape[0]):
-        m = m_sz[i]
-        k = k_sz[i]
-        for j in range(k):
-            acc = 0.0
-            for r in range(m):
-                lr = loc[at + r]
-                acc += Qf[col + j, lr] * y[lr]
-            out[col + j] = v[col + j] - acc
-        at += m
-        col += k
+    qy = _woodbury_rhs(Qf, y, m_sz, k_sz, loc)       # Qf y over each vehicle's block
+    for e in range(out.shape[0]):
+        out[e] = v[e] - qy[e]
 
 
 @njit(cache=_CACHE, no_cpython_wrapper=True)
