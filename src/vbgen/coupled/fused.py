@@ -51,7 +51,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "9a405051b68b140476f365c29f3a79a5fc419056090a6b63f5e801930a1c19f0"
+DEPENDENCIES_SHA256 = "8ae390d9915f58df9c87fbd5367bd8a4771bb3f5faf1016ac6332650edf47877"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

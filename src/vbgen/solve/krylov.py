@@ -16,7 +16,7 @@ and back substitutions over the reach of U that the step runs anyway (``sparse_l
 product costs two sparse solves over the reach and the contacts' own blocks, linear in the
 vehicles. The system is close to the identity (Qf G_UU Lf is the tyres' stiffness times the
 deck's flexibility at the contacts: its entries were below 1e-2 on the decks measured,
-docs/performance.md, "Many vehicles: the correction by GMRES"), so GMRES needs few products.
+docs/performance.md, "The correction by GMRES"), so GMRES needs few products.
 
 Convergence is judged on the true residual ‖b − A z‖ ≤ tol·‖b‖ (recomputed by a product after
 every restart cycle, not GMRES's running estimate). A solve that does not get there within
@@ -51,8 +51,8 @@ MAX_PRODUCTS = 120
 RESTART = 40
 #: Contacts of a fleet (all its vehicles' together) below which the solver's own choice
 #: ("auto") never takes GMRES, so that such runs do not compile it (about 2.5 s): with 100
-#: contacts on the deck the direct correction was the cheaper on every deck measured
-#: (docs/performance.md, "Many vehicles: the correction by GMRES").
+#: contacts on the deck (ten trucks on the 9 845-DOF grillage) the direct correction was the
+#: cheaper, and the cost estimate chose it (docs/performance.md, "The correction by GMRES").
 MIN_CONTACTS = 150
 
 
