@@ -10,6 +10,7 @@ from hypothesis import given, settings, strategies as st
 from numba import njit
 
 from vbgen.solve import krylov
+from vbgen.solve.solvers import KRYLOV_MAX_PRODUCTS
 from vbgen.solve.sparse_lu import SparseLU
 
 
@@ -72,7 +73,7 @@ def _contacts(rng, n, nveh, scale, A):
     return U, loc, Lf, Qf, np.array(m_sz, np.int64), np.array(k_sz, np.int64), G
 
 
-def _call(F, U, loc, Lf, Qf, m_sz, k_sz, yU, maxit=krylov.MAX_PRODUCTS, cw=None):
+def _call(F, U, loc, Lf, Qf, m_sz, k_sz, yU, maxit=KRYLOV_MAX_PRODUCTS, cw=None):
     n = F.n
     cols = np.ascontiguousarray(F.reach(U), np.int64)
     rows = cols[::-1].copy()

@@ -51,7 +51,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "8ae390d9915f58df9c87fbd5367bd8a4771bb3f5faf1016ac6332650edf47877"
+DEPENDENCIES_SHA256 = "d6066f7f09b626e0bac2e81b2de7ffafb4b04d547dd781bca16140741a6bfcbf"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -149,6 +149,8 @@ def _coupled_step(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv
     return OK, U, vals
 
 
+# Long on purpose (≈90 lines): the one compiled call of a step from Python, as _coupled_step,
+# whose body it repeats but for the correction (its docstring says why not a shared kernel).
 @njit(cache=_CACHE)
 def _coupled_step_krylov(coff, dofs_e, N, cc, ccoff, vc, vcoff, mbb, cbb, kbb, cbv, kbv, cvb,
                          kvb, pb, pv, nvoff, Mv, Cv, Kv, mvoff, loc, scratch, meta, sec, cM, cC,

@@ -20,7 +20,9 @@ docs/performance.md, "The correction by GMRES"), so GMRES needs few products.
 
 Convergence is judged on the true residual ‖b − A z‖ ≤ tol·‖b‖ (recomputed by a product after
 every restart cycle, not GMRES's running estimate). A solve that does not get there within
-``maxit`` products says so, and the caller takes the direct correction for that step.
+``maxit`` products (the fast solver's ``krylov_max_products``, default
+``solvers.KRYLOV_MAX_PRODUCTS``) says so, and the caller takes the direct correction for that
+step.
 """
 
 from __future__ import annotations
@@ -32,11 +34,11 @@ from vbgen.solve import jitdeps
 from vbgen.solve.solvers import _woodbury_rhs
 from vbgen.solve.sparse_lu import _back_partial, _forward_sparse
 
-__all__ = ["TOLERANCE", "MAX_PRODUCTS", "RESTART", "MIN_CONTACTS"]
+__all__ = ["TOLERANCE", "RESTART", "MIN_CONTACTS"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "64a1df441d7a35d7e892b12cec821591a965f190a850668318f7b66c85277d0f"
+DEPENDENCIES_SHA256 = "457ed5d78db5215b384f1e10e28dfbcc837e342dd00a0715683cdda398d39867"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 
@@ -44,9 +46,6 @@ _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 #: on the decks measured, so the correction is then exact to about this relative accuracy,
 #: far inside the fast solver's agreement with the reference solver (1e-8).
 TOLERANCE = 1e-13
-#: Matrix–vector products (each two sparse solves over the reach) before GMRES gives up and
-#: the step takes the direct correction.
-MAX_PRODUCTS = 120
 #: Krylov vectors kept before a restart.
 RESTART = 40
 #: Contacts of a fleet (all its vehicles' together) below which the solver's own choice
@@ -113,6 +112,8 @@ def _norm(x):  # pragma: no cover - compiled
     return big * np.sqrt(s)
 
 
+# Long on purpose (≈95 lines): restarted GMRES as one kernel; the Arnoldi loop, its Givens
+# rotations and the true residual share their workspaces, which pieces would each take.
 @njit(cache=_CACHE, no_cpython_wrapper=True)
 def _gmres_correction(Lf, Qf, yU, m_sz, k_sz, loc, Lp, Li, Lx, pr, Up, Ui, Ux, diag, pc,
                       cols, rows, U2, z, cw, tol, maxit, restart):  # pragma: no cover - compiled

@@ -322,6 +322,11 @@ FULL_G_BYTES = 64 << 20
 WINDOW_HOPS = 64
 
 
+# GMRES's matrix–vector products (each two sparse solves over the reach, vbgen.solve.krylov)
+# before a solve gives up and the step takes the direct correction.
+KRYLOV_MAX_PRODUCTS = 120
+
+
 def _column_major(k: int) -> np.ndarray:
     """A k×k Fortran-ordered G, at least 2×2 (rows and columns past k unused: pos never points
     there). numba types an array that is C- and F-contiguous at once (an empty one, a 1×1) as
@@ -375,13 +380,13 @@ class FastSolver(LinearSolver):
     the contacts' low-rank system directly or by GMRES (:mod:`vbgen.solve.krylov`), whichever
     is expected to cost less (GMRES from some tens of vehicles on the deck); "direct" or
     "iterative" forces one (a GMRES solve that does not converge within
-    ``krylov_max_products`` products, default ``krylov.MAX_PRODUCTS``, takes the direct one)."""
+    ``krylov_max_products`` products takes the direct one)."""
 
     name = "fast"
 
     def __init__(self, memory_limit: int | None = None, mode: str = "partial", block: int = 256,
                  window_hops: int = WINDOW_HOPS, window_limit: int = FULL_G_BYTES,
-                 correction: str = "auto", krylov_max_products: int | None = None):
+                 correction: str = "auto", krylov_max_products: int = KRYLOV_MAX_PRODUCTS):
         super().__init__()
         if mode not in ("partial", "resolve"):
             raise ValueError(f"FastSolver mode must be partial or resolve, not {mode!r}")
@@ -389,9 +394,6 @@ class FastSolver(LinearSolver):
             raise ValueError("FastSolver correction must be auto, direct or iterative, not "
                              f"{correction!r}")
         self.correction = correction
-        if krylov_max_products is None:
-            from .krylov import MAX_PRODUCTS      # (krylov calls this module's kernels)
-            krylov_max_products = MAX_PRODUCTS
         if int(krylov_max_products) < 1:
             raise ValueError("FastSolver krylov_max_products must be at least 1, not "
                              f"{krylov_max_products!r}")
