@@ -13,8 +13,9 @@ alternate ``--repeat`` times:
 * ``--vehicles`` tractor–trailers on the middle girder's lane, 30 m apart, at 80 km/h, on a
   smooth road, the same integrator and solver, for ``--steps`` steps.
 
-Printed per case: the peak memory, the time loop, the solver's set-up (factorisation and the
-precomputed deck responses G), the number of DOFs of G and the ratio of the peaks.
+Printed per case: the peak memory, the time loop, the solver's work on its factors and G
+(the factorisation, G at set-up and G's window moves during the steps), the number of DOFs of
+G and the ratio of the peaks.
 docs/performance.md, "Memory on a large deck".
 """
 
@@ -70,7 +71,8 @@ def child(stations: int, n_vehicles: int, steps: int, dt: float) -> dict:
     t = log.timers
     return {"ndof": br.ndof, "vehicles": len(vehicles), "steps": log.steps_done,
             "complete": log.complete, "load": t_load, "loop": t["loop"],
-            "setup": t["solver"].get("factor", 0.0) + t["solver"].get("precompute", 0.0),
+            "setup": (t["solver"].get("factor", 0.0) + t["solver"].get("precompute", 0.0)
+                      + t["solver"].get("moves", 0.0)),
             "precompute": t["solver"].get("precompute", 0.0),
             "G_dofs": int(len(solver.D)), "G_mb": solver.G.nbytes / 2 ** 20,
             "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}
@@ -104,7 +106,7 @@ def main(argv=None) -> int:
     alone = statistics.median(r["peak_mb"] for r in rows[0])
     print()
     print("| case | bridge DOFs | steps | peak memory (MB), median | × the bridge alone | "
-          "time loop (s) | solver set-up (s) | DOFs of G | G (MB) | complete |")
+          "time loop (s) | solver set-up and G's moves (s) | DOFs of G | G (MB) | complete |")
     print("|---|---|---|---|---|---|---|---|---|---|")
     for nveh, rs in rows.items():
         peak = statistics.median(r["peak_mb"] for r in rs)

@@ -26,9 +26,13 @@ and 5, Newmark average acceleration, dt = 0.02 s.
   axles as moving forces, no vehicle; its deck deflection is compared with OpenSees's. (d) the
   deck alone in vbgen's time loop (no vehicle): the step the coupled ones are measured
   against. (e) (b) with one fleet per lane, the stage-by-stage step (b) took before the
-  fleets over several lanes.
+  fleets over several lanes. (f) (b) with the fast solver's correction by GMRES on every step
+  (``solver: {name: fast, correction: iterative}``), which needs no window move of G.
 
-The runs alternate: OpenSees (BandGeneral, BandSPD), vbgen (a) … (e), ``--repeat`` times,
+A vbgen step is its run's time loop without the solver's set-up (the factorisation and G at
+``prepare``), over the steps: the moves of G's window during the steps are in it.
+
+The runs alternate: OpenSees (BandGeneral, BandSPD), vbgen (a) … (f), ``--repeat`` times,
 after one untimed vbgen warm-up of every case (numba's cache).
 
 Numba's threads: on a bridge this size vbgen's compiled step runs the bridge's and the
@@ -302,6 +306,9 @@ def scenario(case: str, folder: Path, n_steps: int) -> dict:
                     for lane in (1, 2) for k, (off, p) in enumerate(zip(AXLE_OFFSETS, AXLE_LOADS))]
     if case == "d":
         return {"bridge_alone": True, "steps": n_steps}
+    if case == "f":      # (b) with the correction by GMRES on every step (no window move of G)
+        return {**scenario("b", folder, n_steps), "solver": {"name": "fast",
+                                                             "correction": "iterative"}}
     if case == "e":      # (b) with one fleet per lane: the stage-by-stage step it took before
         return {**scenario("b", folder, n_steps), "separate_lanes": True}
     i_out = round(X_OUT / LE)
@@ -367,7 +374,8 @@ def vbgen_run(data: dict, folder: Path) -> dict:
 
 CASES = {"a": "vbgen (a): 2 tractor–trailers, one lane", "b": "vbgen (b): 2 tractor–trailers, opposite lanes",
          "c": "vbgen (c): the 10 axles as moving forces", "d": "vbgen (d): the deck alone",
-         "e": "vbgen (e): (b) with a fleet per lane (the stage-by-stage step of before)"}
+         "e": "vbgen (e): (b) with a fleet per lane (the stage-by-stage step of before)",
+         "f": "vbgen (f): (b) with the correction by GMRES"}
 SYSTEMS = ("BandGeneral", "BandSPD")
 
 
@@ -477,7 +485,8 @@ def detail_table(runs: dict) -> None:
 
 def step_time(result: dict) -> float:
     """A step of a vbgen run (s): the time loop without the solver's set-up (the bridge's
-    factorisation and the precomputed deck responses, made once per run), over the steps."""
+    factorisation and the deck responses G computed at ``prepare``, made once per run), over
+    the steps. G's window moves during the steps (``moves``) are in the step."""
     t = result["timers"]
     solver = t.get("solver", {})
     setup = solver.get("factor", 0.0) + solver.get("precompute", 0.0)

@@ -51,7 +51,7 @@ __all__ = ["CoupledStep", "FleetKinematics", "OK", "NON_FINITE", "EXTEND"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "d6066f7f09b626e0bac2e81b2de7ffafb4b04d547dd781bca16140741a6bfcbf"
+DEPENDENCIES_SHA256 = "3a9fd81d3eb73a981c135e76e0f730a6ccb71a9c2ddcadce20c1b5d03365d064"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

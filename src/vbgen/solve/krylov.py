@@ -38,7 +38,7 @@ __all__ = ["TOLERANCE", "RESTART", "MIN_CONTACTS"]
 
 #: sha256 of the sources of the modules whose kernels are called here (jitdeps.CALLERS);
 #: refresh with ``python -m vbgen.solve.jitdeps --write``.
-DEPENDENCIES_SHA256 = "457ed5d78db5215b384f1e10e28dfbcc837e342dd00a0715683cdda398d39867"
+DEPENDENCIES_SHA256 = "65e7c8acc59bc90a67e6b938ae1c6b6479e4b7fb355d352ec248cb02e43772d5"
 
 _CACHE = jitdeps.cache_allowed(__name__, DEPENDENCIES_SHA256)
 

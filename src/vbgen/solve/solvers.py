@@ -147,7 +147,8 @@ class Timers:
     solve: float = 0.0
     dense: float = 0.0
     assemble: float = 0.0
-    precompute: float = 0.0
+    precompute: float = 0.0     # G at set-up (``prepare``)
+    moves: float = 0.0          # G during the steps: its window moved, or DOFs added to it
     partial: float = 0.0
     steps: int = 0
     second_solves: int = 0
@@ -445,7 +446,9 @@ class FastSolver(LinearSolver):
         if 8 * (len(self.D) + len(dofs)) ** 2 > self.memory_limit:
             self._use_window(dofs)
             return
+        t0 = time.perf_counter()
         self._extend(dofs)
+        self.timers.precompute += time.perf_counter() - t0
 
     def _use_window(self, lane) -> None:
         """From now on G covers a window over ``lane`` (global DOFs; None: every DOF), whose
@@ -491,12 +494,13 @@ class FastSolver(LinearSolver):
         missing = U[self.pos[U] < 0]
         if len(missing) == 0:
             return
+        t0 = time.perf_counter()
         if not self.windowed and 8 * (len(self.D) + len(missing)) ** 2 <= self.memory_limit:
             self._extend(missing)
+            self.timers.moves += time.perf_counter() - t0
             return
         if not self.windowed:
             self._use_window(None)
-        t0 = time.perf_counter()
         hops = self.window_hops
         window = self._window_around(U, hops)
         while hops > 0 and 8 * len(window) ** 2 > self.window_limit:
@@ -505,16 +509,14 @@ class FastSolver(LinearSolver):
         keep = self.D[np.isin(self.D, window)]
         self._fill(keep, np.setdiff1d(window, keep))
         self.timers.window_moves += 1
-        self.timers.precompute += time.perf_counter() - t0
+        self.timers.moves += time.perf_counter() - t0
 
     def _extend(self, new) -> None:
         """Add DOFs ``new`` to D: columns of A_b⁻¹ (and of A_b⁻ᵀ for the rows of G)."""
         new = np.setdiff1d(np.asarray(new, np.int64), self.D)
         if len(new) == 0:
             return
-        t0 = time.perf_counter()
         self._fill(self.D, new)
-        self.timers.precompute += time.perf_counter() - t0
 
     def _fill(self, keep, new) -> None:
         """G over D = keep + new (in that order): the entries among ``keep`` (DOFs of the current
