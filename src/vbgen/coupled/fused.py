@@ -703,10 +703,12 @@ class CoupledStep:
         lu = s.factor
         n = lu.n
         self.fleet, self.solver, self.n = f, s, n
+        # the step that may correct by GMRES (its own kernel: runs that never take GMRES do
+        # not compile it): forced, or by the solver's choice for a fleet of many contacts
+        self.krylov_step = (s.correction == "iterative"
+                            or (s.correction == "auto" and int(f.coff[-1]) >= MIN_CONTACTS))
         if overlap is None:      # the overlapped step keeps the direct correction
-            overlap = _overlap_default(lu) and not (
-                s.correction == "iterative"
-                or (s.correction == "auto" and int(f.coff[-1]) >= MIN_CONTACTS))
+            overlap = _overlap_default(lu) and not self.krylov_step
         self.overlap = bool(overlap)
         self.overlapped = 0      # steps whose two parts ran side by side
         # two tasks: more threads would only wait at the barrier (read once: the call that
@@ -732,11 +734,6 @@ class CoupledStep:
                              lu._graph[0], lu._graph[1], lu._mark, lu._tag, lu._stack, lu._z,
                              self._c, self._key, self._nkey, self._reach, self._rows,
                              self._nreach, self.x)
-        # the step that may correct by GMRES (its own kernel: runs that never take GMRES do
-        # not compile it): forced, or by the solver's choice for a fleet of many contacts
-        ncontacts = int(f.coff[-1])
-        self.krylov_step = (s.correction == "iterative"
-                            or (s.correction == "auto" and ncontacts >= MIN_CONTACTS))
         self._krylov_args = (_CORRECTIONS[s.correction], self.krylov, np.zeros(n),
                              int(s.krylov_max_products))
         # workspaces of the overlapped step, at their largest: every contact slot a distinct
