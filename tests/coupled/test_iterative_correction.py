@@ -17,27 +17,9 @@ from vbgen.coupled.coupling import CoupledSystem, run
 from vbgen.solve.solvers import FastSolver, make_solver
 from vbgen.study.scenario import load_scenario
 
-BRIDGE = """\
-name: twin_girders
-dimension: 3
-materials:
-  concrete: {E: 3.45e10, nu: 0.2, density: 2500}
-sections:
-  girder: {material: concrete, A: 1.2, Iy: 0.6, Iz: 2.0, J: 0.15}
-  cross: {material: concrete, A: 0.3, Iy: 0.02, Iz: 0.02, J: 0.01}
-nodes:
-  - {id_range: [1, 25], from: [0, 2, 0], to: [48, 2, 0]}
-  - {id_range: [101, 125], from: [0, -2, 0], to: [48, -2, 0]}
-elements:
-  - {id: gl, type: beam, chain: [1, 25], section: girder, deck: true}
-  - {id: gr, type: beam, chain: [101, 125], section: girder, deck: true}
-""" + "".join(f"  - {{type: beam, nodes: [{i}, {100 + i}], section: cross}}\n"
-              for i in range(1, 26, 2)) + """\
-supports:
-  - {nodes: [1, 101], fix: [ux, uy, uz]}
-  - {nodes: [13, 113], fix: [uy, uz]}
-  - {nodes: [25, 125], fix: [uy, uz]}
-damping: {alpha: 0.3, beta: 2.0e-4}
+from _twin_girders import twin_girder_deck
+
+BRIDGE = twin_girder_deck(25, 48, [13, 25]) + """\
 lanes:
   - {name: north, chain: [1, 25], offset: 0.4, approach: 20, exit: 20}
   - {name: south, chain: [101, 125], offset: -0.4, direction: -1, approach: 20, exit: 20}

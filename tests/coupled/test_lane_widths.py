@@ -14,26 +14,9 @@ from vbgen import simulate
 from vbgen.coupled import coupling
 from vbgen.road.lanes import lane_by_name
 
-BRIDGE = """\
-name: twin_girders
-dimension: 3
-materials:
-  concrete: {E: 3.45e10, nu: 0.2, density: 2500}
-sections:
-  girder: {material: concrete, A: 1.2, Iy: 0.6, Iz: 2.0, J: 0.15}
-  cross: {material: concrete, A: 0.3, Iy: 0.02, Iz: 0.02, J: 0.01}
-nodes:
-  - {id_range: [1, 17], from: [0, 2, 0], to: [32, 2, 0]}
-  - {id_range: [101, 117], from: [0, -2, 0], to: [32, -2, 0]}
-elements:
-  - {id: gl, type: beam, chain: [1, 17], section: girder, deck: true}
-  - {id: gr, type: beam, chain: [101, 117], section: girder, deck: true}
-""" + "".join(f"  - {{type: beam, nodes: [{i}, {100 + i}], section: cross}}\n"
-              for i in range(1, 18, 2)) + """\
-supports:
-  - {nodes: [1, 101], fix: [ux, uy, uz]}
-  - {nodes: [17, 117], fix: [uy, uz]}
-damping: {alpha: 0.3, beta: 2.0e-4}
+from _twin_girders import twin_girder_deck
+
+BRIDGE = twin_girder_deck(17, 32, [17]) + """\
 lanes:
   - {name: edge, chain: [1, 17], offset: 0.4, approach: 15, exit: 15}
   - name: middle
