@@ -683,13 +683,14 @@ def _store(outdir: Path, run, res: CaseResults, elapsed: float) -> dict:
 
 def _write_run_files(folder: Path, run, res: CaseResults, elapsed: float) -> dict:
     from ..atomic import write_atomic
+    from .netcdf import netcdf4_bytes
     from .provenance import copy_inputs, label_run
     from .sweep import _json_safe
 
     copy_inputs(res.summary.get("provenance"), folder)   # inputs/: what `vbgen rerun` runs
     # a length-1 run dimension, labelled by run id and axis values (docs/provenance.md)
     ds = label_run(res.dataset, run.run_id, run.inputs, run.index)
-    write_atomic(folder / "response.nc", bytes(ds.to_netcdf(engine="h5netcdf")))
+    write_atomic(folder / "response.nc", netcdf4_bytes(ds))
     write_atomic(folder / "summary.json", json.dumps(_json_safe(res.summary), indent=2) + "\n")
     write_atomic(folder / "scenario.json", json.dumps(_json_safe(run.scenario), indent=2) + "\n")
     status = "complete" if res.summary.get("complete") else "incomplete"

@@ -12,12 +12,14 @@ in the rotational one (``vehicle_rotation`` over ``vehicle_rotation_dof``, unit 
 from __future__ import annotations
 
 import datetime as _dt
+import io
+import threading
 
 import numpy as np
 
 __all__ = ["CONVENTIONS", "ROTATION_DOFS", "RATE_UNITS", "VEHICLE_VARIABLES", "BRIDGE_VARIABLES",
            "udunits", "column_units", "is_rotation_dof", "cf_finish", "cf_variables",
-           "dof_history", "dof_table"]
+           "dof_history", "dof_table", "netcdf4_bytes"]
 
 CONVENTIONS = "CF-1.10"
 
@@ -149,6 +151,31 @@ def cf_variables(ds):
     for name in ds.coords:
         ds.variables[name].encoding["_FillValue"] = None
     return ds
+
+
+def netcdf4_bytes(ds) -> bytes:
+    """The NetCDF4 file of ``ds`` as bytes: the same bytes as ``ds.to_netcdf(engine="h5netcdf")``
+    (tests/study/test_cf_netcdf.py compares them on random datasets), without its question
+    to dask.
+
+    ``to_netcdf`` asks dask which scheduler is running, to choose its file lock, and that
+    imports ``dask.distributed``: 0.4–0.7 s in a process that has not imported it yet (every
+    ``vbgen simulate``), for an in-memory dataset that no scheduler writes. Here the dataset
+    goes into xarray's h5netcdf store through ``Dataset.dump_to_store`` with a local lock,
+    which is what ``to_netcdf`` does after choosing. A dataset held in dask chunks is left to
+    ``to_netcdf``, whose choice of lock matters then.
+    """
+    if any(var.chunks is not None for var in ds.variables.values()):
+        return bytes(ds.to_netcdf(engine="h5netcdf"))
+    from xarray.backends import H5NetCDFStore
+
+    buffer = io.BytesIO()
+    store = H5NetCDFStore.open(buffer, mode="w", lock=threading.Lock())
+    try:
+        ds.dump_to_store(store)
+    finally:
+        store.close()
+    return buffer.getvalue()
 
 
 def dof_history(ds, quantity: str, label: str, *, bridge: bool = False) -> np.ndarray:

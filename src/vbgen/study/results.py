@@ -89,6 +89,7 @@ class Results:
         """Write the files into the (new, empty) folder ``out``: summary.json, response.nc,
         the plots (if ``plots``), and the copies of the inputs with their manifest
         (``inputs/``, which ``vbgen rerun`` runs again: docs/provenance.md)."""
+        from .netcdf import netcdf4_bytes
         from .provenance import ATTR, copy_inputs, set_attrs
 
         paths = [out / "summary.json", out / "response.nc"]
@@ -100,8 +101,7 @@ class Results:
         if prov and ATTR not in ds.attrs:   # a summary given its provenance after the run
             ds = ds.copy()
             set_attrs(ds, prov)
-        data = ds.to_netcdf(engine="h5netcdf")
-        write_atomic(paths[1], bytes(data))
+        write_atomic(paths[1], netcdf4_bytes(ds))
         if plots:
             paths.extend(write_plots(self.dataset, out))
         for name, text in self.files.items():
