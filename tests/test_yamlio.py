@@ -315,3 +315,64 @@ def test_merged_mapping_keeps_the_lines_of_the_file_keys():
     node = Node("r.yaml", merged, "roughness", block.line)
     assert node.key_line("class") == 3 and node.key_line("length") == 4
     assert node.key_line("seed") == block.line
+
+
+# -- deep flow nesting: refused before ruamel parses it ----------------------------------------
+
+#: decoys: scalars and comments full of brackets, which are not collections
+_DECOYS = ["'[[[['", '"{{[ \\" ["', "'it''s [['", "plain", "1.5"]
+
+
+@st.composite
+def _nested_document(draw):
+    """(text, depth, line of the first bracket that goes deeper than yamlio.MAX_FLOW_DEPTH or
+    None): a flow value of seqs and maps ``depth`` levels deep, spread over lines, with
+    quoted scalars and comments holding brackets beside it. The depth and the line are
+    counted here, while the text is made, not read back from it."""
+    depth = draw(st.one_of(st.integers(1, 12), st.integers(yamlio.MAX_FLOW_DEPTH - 2,
+                                                           yamlio.MAX_FLOW_DEPTH + 40)))
+    kinds = draw(st.lists(st.sampled_from("[{"), min_size=depth, max_size=depth))
+    breaks = draw(st.lists(st.booleans(), min_size=depth, max_size=depth))
+    lines, line, first_deep = ["# a comment [[[[[[[[", "name: deep", "value: "], 3, None
+    for level, (kind, brk) in enumerate(zip(kinds, breaks), start=1):
+        piece = (f"{draw(st.sampled_from(_DECOYS))}, " if kind == "[" else
+                 f"k{level}: {draw(st.sampled_from(_DECOYS))}, n: ") if draw(st.booleans()) \
+            else ("" if kind == "[" else "n: ")
+        lines[-1] += kind + piece
+        if level == yamlio.MAX_FLOW_DEPTH + 1:
+            first_deep = line
+        if brk:                     # go on on the next line (inside a flow collection)
+            lines.append("  ")
+            line += 1
+    lines[-1] += "1" + "".join("]" if k == "[" else "}" for k in reversed(kinds))
+    lines.append("after: '[[[[' # ]]]] {{{{")
+    return "\n".join(lines) + "\n", depth, first_deep
+
+
+@settings(max_examples=150, deadline=None)
+@given(doc=_nested_document())
+def test_deep_flow_nesting_is_refused_at_its_line_and_the_rest_read(doc):
+    text, depth, first_deep = doc
+    if depth <= yamlio.MAX_FLOW_DEPTH:
+        value = load_yaml_text(text, "d.yaml")["value"].plain()
+        levels = 0
+        while isinstance(value, (list, dict)):      # down the nesting, counted
+            levels += 1
+            value = value[-1] if isinstance(value, list) else value["n"]
+        assert levels == depth and value == 1
+        return
+    with pytest.raises(InputError) as err:
+        load_yaml_text(text, "d.yaml")
+    problem = err.value.problems[0]
+    assert (problem.file, problem.line) == ("d.yaml", first_deep)
+    assert "nested too deeply" in problem.message
+
+
+def test_ten_thousand_levels_are_refused_before_ruamel_sees_them(monkeypatch):
+    """The reason for the check: ruamel's scanner is quadratic in the depth (seconds for
+    10 000 levels). Here ruamel must not be called at all."""
+    monkeypatch.setattr(yamlio, "_read_ruamel", lambda *a: pytest.fail("ruamel was called"))
+    monkeypatch.setattr(yamlio, "_read_with_runs", lambda *a: pytest.fail("runs were read"))
+    for text in ("a: " + "[" * 10_000 + "]" * 10_000, "a: " + "{a: " * 10_000 + "1" + "}" * 10_000):
+        with pytest.raises(InputError, match="nested too deeply"):
+            load_yaml_text(text, "d.yaml")

@@ -242,6 +242,7 @@ def load_yaml(path: str | Path) -> Node:
 
 def load_yaml_text(text: str, name: str = "<string>") -> Node:
     """Load YAML from a string; ``name`` is used in error messages (see :func:`load_yaml`)."""
+    _check_flow_depth(text, name)
     with gc_paused():
         data = _read_with_runs(text, name) if _runs_wanted(text) else None
         if data is None:
@@ -264,6 +265,85 @@ def gc_paused() -> Iterator[None]:
     finally:
         if was:
             gc.enable()
+
+
+#: Flow collections (``[...]``, ``{...}``) nested deeper than this are refused before parsing.
+#: vbgen's files nest a few levels. ruamel's parser recurses once per level and its scanner
+#: checks every token against every open level, so 10 000 levels took it 8 s to reach Python's
+#: recursion limit (at about 250 levels) and say so.
+MAX_FLOW_DEPTH = 100
+
+
+def _check_flow_depth(text: str, name: str) -> None:
+    """Refuse ``text`` if its flow collections nest deeper than :data:`MAX_FLOW_DEPTH`, naming
+    the line where they do. A count of every bracket in the text (numpy, linear) finds the
+    candidates; brackets in quoted scalars and comments are then left out by
+    :func:`_flow_depth_line` before anything is refused."""
+    if text.count("[") + text.count("{") <= MAX_FLOW_DEPTH:
+        return                                   # cannot be that deep: most files stop here
+    import numpy as np     # here: the readers that stop above need not import it
+
+    raw = np.frombuffer(text.encode("utf-8"), np.uint8)
+    opens = (raw == ord("[")) | (raw == ord("{"))
+    at = np.flatnonzero(opens | (raw == ord("]")) | (raw == ord("}")))
+    if not len(at) or int(np.cumsum(np.where(opens[at], 1, -1)).max()) <= MAX_FLOW_DEPTH:
+        return
+    line = _flow_depth_line(text, MAX_FLOW_DEPTH)
+    if line is not None:
+        raise InputError(Problem(name, line, "", "YAML nested too deeply: more than "
+                                 f"{MAX_FLOW_DEPTH} levels of [ ] or {{ }} from this line on",
+                                 "flatten the structure"))
+
+
+def _flow_depth_line(text: str, limit: int) -> int | None:
+    """The line where flow collections first nest deeper than ``limit``, counting brackets
+    outside quoted scalars and comments (a quote or ``#`` starts one only after a space, a
+    line start or a flow indicator, as in YAML); None if they never do."""
+    depth, line, i, n = 0, 1, 0, len(text)
+    prev = "\n"
+    while i < n:
+        c = text[i]
+        if c == "\n":
+            line += 1
+        elif c == "#" and prev in " \t\n":
+            end = text.find("\n", i)
+            i = n if end < 0 else end
+            continue                            # the newline is counted at the loop's top
+        elif c in "\"'" and prev in " \t\n[{,:-?":
+            end = _quote_end(text, i)
+            line += text.count("\n", i, end)
+            i, prev = end, c
+            continue
+        elif c in "[{":
+            depth += 1
+            if depth > limit:
+                return line
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        prev = c
+        i += 1
+    return None
+
+
+def _quote_end(text: str, start: int) -> int:
+    """The index after the quoted scalar that starts at ``start`` ("..." with backslash
+    escapes, '...' with '' for a quote); the text's end if it is not closed."""
+    quote, i = text[start], start + 1
+    while True:
+        i = text.find(quote, i)
+        if i < 0:
+            return len(text)
+        if quote == '"':
+            j = i
+            while text[j - 1] == "\\":
+                j -= 1
+            if (i - j) % 2 == 0:               # not escaped: an even run of backslashes
+                return i + 1
+            i += 1
+        elif text.startswith("''", i):
+            i += 2
+        else:
+            return i + 1
 
 
 def _runs_wanted(text: str) -> bool:
