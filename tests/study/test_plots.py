@@ -19,6 +19,8 @@ import matplotlib
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vbgen.coupled.coupling import SpeedLaw
 from vbgen.study.plotkit import deck_times, line_style, pretty_unit
@@ -367,3 +369,82 @@ def test_force_outputs_get_one_axes_per_unit_and_envelopes_one_per_component():
     assert [len(ax.get_lines()) for ax in force_axes] == [4, 2]
     assert [LABEL.match(ax.get_ylabel()).group(1) for ax in figs["deck_envelope"].axes] == \
         ["N", "N·m"]
+
+
+# -- the stacked layout: everything inside the figure, nothing over a neighbour ------------------
+
+@st.composite
+def _stacked_dataset(draw):
+    """A run-like dataset for the stacked figures: contacts in 1-7 axles, vehicle DOFs (up to
+    30: a legend beside the axes), values of any magnitude (tick labels of any width), names
+    of any length, a moving vehicle for the position axis on top."""
+    n_t = draw(st.integers(5, 60))
+    t = np.linspace(0.0, draw(st.floats(0.5, 400.0)), n_t)
+    rng = np.random.default_rng(draw(st.integers(0, 2**32 - 1)))
+    word = st.text(alphabet="abcdefghijklmnopqrstuvwxyz_", min_size=1, max_size=18)
+    axles = draw(st.integers(1, 7))
+    contacts, axle_of = [], []
+    for a in range(axles):
+        for side in draw(st.sampled_from([["left", "right"], ["c"], ["l", "m", "r"]])):
+            contacts.append(f"{draw(word)}{a}/tyre_{side}")
+            axle_of.append(f"v/axle{a + 1}")
+    scale = 10.0 ** draw(st.integers(-9, 9))
+    offset = draw(st.sampled_from([0.0, 1.0, 1.0e3])) * scale
+    force = offset + scale * rng.standard_normal((n_t, len(contacts)))
+    dofs = [f"{draw(word)}/b{i}.z" for i in range(draw(st.integers(1, 30)))]
+    dofs = list(dict.fromkeys(dofs))
+    acc = 10.0 ** draw(st.integers(-6, 6)) * rng.standard_normal((n_t, len(dofs)))
+    speed = draw(st.floats(1.0, 60.0))
+    return xr.Dataset(
+        {"contact_force": (("time", "contact"), force, {"units": "N"}),
+         "contact_static_force": ("contact", np.full(len(contacts), offset)),
+         "vehicle_acceleration": (("time", "vehicle_dof"), acc, {"units": "m s-2"}),
+         "vehicle_position": (("time", "vehicle"), (speed * t)[:, None], {"units": "m"})},
+        coords={"time": t, "contact": contacts, "contact_axle": ("contact", axle_of),
+                "vehicle_dof": dofs, "vehicle": ["v"], "deck_start": ("vehicle", [1.0]),
+                "deck_end": ("vehicle", [speed * t[-1] * 0.8]),
+                "vehicle_contact_span": ("vehicle", [0.0])})
+
+
+def _drawn_texts(fig):
+    """(Text artist, its extent in pixels) of every non-empty text that a draw of ``fig``
+    draws (recorded as it is drawn: a tick outside the view keeps its label object, undrawn)."""
+    from unittest import mock
+
+    from matplotlib.text import Text
+    drawn, draw = [], Text.draw
+
+    def recording_draw(self, renderer):
+        draw(self, renderer)
+        if self.get_visible() and self.get_text().strip():
+            drawn.append((self, self.get_window_extent(renderer)))
+
+    with mock.patch.object(Text, "draw", recording_draw):
+        fig.canvas.draw()
+    return drawn
+
+
+@settings(max_examples=12, deadline=None)
+@given(ds=_stacked_dataset())
+def test_stacked_figures_keep_every_text_inside_and_off_the_neighbours(ds):
+    """The reference: the extents of the texts a draw draws, read from matplotlib (independent
+    of how plotkit.stack_layout found its margins)."""
+    for name in ("contact_force", "vehicle_acceleration"):
+        fig = figures(ds)[name]
+        frame, axes = fig.bbox, fig.axes
+        texts = _drawn_texts(fig)
+        for text, box in texts:
+            assert box.x0 >= frame.x0 - 1 and box.x1 <= frame.x1 + 1, (name, text.get_text())
+            assert box.y0 >= frame.y0 - 1 and box.y1 <= frame.y1 + 1, (name, text.get_text())
+        for upper, lower in zip(axes, axes[1:]):
+            assert lower.bbox.y1 < upper.bbox.y0
+            for text, box in texts:
+                # what the lower axes draws above its frame (titles, the power of ten of its y
+                # axis) stays below the upper axes' frame
+                if text.axes is lower and box.y0 >= lower.bbox.y1 - 1:
+                    assert box.y1 <= upper.bbox.y0 + 1, (name, text.get_text())
+        for ax in axes:    # the y label is left of the tick labels, which are left of the frame
+            label = ax.yaxis.label.get_window_extent(fig.canvas.get_renderer())
+            ticks = [box for text, box in texts
+                     if text in ax.yaxis.get_ticklabels() and text.axes is ax]
+            assert all(label.x1 <= box.x0 + 1 and box.x1 <= ax.bbox.x0 + 1 for box in ticks)

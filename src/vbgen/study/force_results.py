@@ -154,7 +154,7 @@ def plot_forces(ds) -> dict:
     if "force" not in ds or ds["force"].sizes.get("force_output", 0) == 0:
         return {}
     from .plotkit import (legend, line_style, mark_deck, new_figure, position_axis, pretty_unit,
-                          sci_y)
+                          sci_y, stack_layout)
     da = ds["force"].transpose("time", "force_output")
     labels = [str(v) for v in da["force_output"].values]
     units = [str(v) for v in ds["force_output_unit"].values]
@@ -164,7 +164,7 @@ def plot_forces(ds) -> dict:
     groups: dict[str, list[int]] = {}
     for i, u in enumerate(units):
         groups.setdefault(u, []).append(i)
-    fig = new_figure(9.0, 1.0 + 3.0 * len(groups))
+    fig = new_figure(9.0, 1.0 + 3.0 * len(groups), stacked=True)
     axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
     values = np.asarray(da.values)
     for ax, (unit, cols) in zip(axes, groups.items()):
@@ -182,6 +182,7 @@ def plot_forces(ds) -> dict:
     position_axis(axes[0], ds)
     fig.suptitle("force outputs (thin dashed: static companion)"
                  + ("" if ds.attrs.get("complete", 1) else " (incomplete run)"), fontsize=11)
+    stack_layout(fig)
     return {"force": fig}
 
 

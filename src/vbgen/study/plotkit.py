@@ -26,6 +26,7 @@ __all__ = [
     "pretty_unit",
     "sci_y",
     "series",
+    "stack_layout",
     "units_of_columns",
 ]
 
@@ -39,15 +40,97 @@ _SUPERSCRIPT = str.maketrans("0123456789-", "⁰¹²³⁴⁵⁶⁷⁸⁹⁻")
 _TOKEN = re.compile(r"^([A-Za-z]+)(-?\d+)?$")
 
 
-def new_figure(width: float = 8.0, height: float = 4.5):
-    """A Figure with constrained layout (legends outside the axes keep their room) on an Agg
-    canvas, made without pyplot."""
+def new_figure(width: float = 8.0, height: float = 4.5, *, stacked: bool = False):
+    """A Figure on an Agg canvas, made without pyplot. Its layout is matplotlib's constrained
+    layout (legends outside the axes keep their room); with ``stacked`` it has none, and the
+    figure is laid out by :func:`stack_layout` once it is drawn up."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), layout="constrained")
+    fig = Figure(figsize=(width, height), layout=None if stacked else "constrained")
     FigureCanvasAgg(fig)
     return fig
+
+
+#: Room (points) kept between what an axes draws outside itself and its neighbour or the edge.
+_PAD_POINTS = 5.0
+
+
+def stack_layout(fig) -> None:
+    """Lay out a figure of axes stacked in one column with a shared x axis (the time
+    histories of a run), under an optional figure title, once everything is on it.
+
+    It measures what each axes draws outside its frame and sets the figure's margins and the
+    gap between the axes so that all of it fits with :data:`_PAD_POINTS` to spare: on the
+    left the y tick labels and the y label; above each axes its titles and the power of ten
+    of its y axis (above the first also the position axis on top and the titles over it); on
+    the right a legend beside the axes and the last tick labels; below the last axes its x
+    tick labels and label. The margins are fractions of the figure, so they hold at any dpi.
+
+    Why not constrained layout: it finds the same room by walking every artist of every axes,
+    and a figure with a layout engine is drawn twice by ``savefig`` (once to lay it out). In
+    the ten axes of a contact-force figure that was more than half of the time it took to
+    write (docs/performance.md, "Fixed costs of a run"). Titles of all but the first axes are
+    set at ``y=1.0`` by the figures that use this (matplotlib would move them clear of a top
+    axis that only the first one has, comparing every pair of axes at every draw).
+    """
+    axes = [ax for ax in fig.axes if ax.get_visible()]
+    # twice: the first margins change the axes' sizes, so their ticks and tick labels
+    for _ in range(2):
+        if axes:
+            _stack_once(fig, axes)
+
+
+def _stack_once(fig, axes) -> None:
+    """One measuring and placing of :func:`stack_layout`, from the axes' present places."""
+    renderer = fig.canvas.get_renderer()
+    pad = _PAD_POINTS * fig.dpi / 72.0
+    width, height = fig.bbox.width, fig.bbox.height
+    left = right = gap = above_first = 0.0
+    for i, ax in enumerate(axes):
+        frame = ax.get_window_extent(renderer)
+        ybox = ax.yaxis.get_tightbbox(renderer)
+        if ybox is not None:
+            left = max(left, frame.x0 - ybox.x0)
+        if i == 0:      # the whole first axes: its top axis, the titles placed above it
+            whole = ax.get_tightbbox(renderer)
+            above_first = whole.y1 - frame.y1
+            right = max(right, whole.x1 - frame.x1)
+        else:
+            tops = [ybox.y1 if ybox is not None else frame.y1]
+            tops += [t.get_window_extent(renderer).y1 for t in _titles(ax)]
+            gap = max(gap, max(tops) - frame.y1)
+        legend = ax.get_legend()
+        if legend is not None:
+            right = max(right, legend.get_window_extent(renderer).x1 - frame.x1)
+    last = axes[-1]
+    frame = last.get_window_extent(renderer)
+    xbox = last.xaxis.get_tightbbox(renderer)
+    below = frame.y0 - xbox.y0 if xbox is not None else 0.0
+    if xbox is not None:
+        right = max(right, xbox.x1 - frame.x1)
+    # matplotlib keeps the figure title's Text only here (get_suptitle gives its string)
+    title = getattr(fig, "_suptitle", None)
+    title_height = 0.0
+    if title is not None and title.get_text():
+        title.set_y(1.0 - pad / height)
+        title.set_verticalalignment("top")
+        title_height = title.get_window_extent(renderer).height + pad
+    top = height - pad - title_height - above_first
+    bottom = below + pad
+    n = len(axes)
+    each = (top - bottom - (n - 1) * (gap + pad)) / n     # each axes' height (pixels)
+    if each <= 0:       # too little height for the decorations: leave matplotlib's margins
+        return
+    fig.subplots_adjust(left=(left + pad) / width, right=1.0 - (right + pad) / width,
+                        bottom=bottom / height, top=top / height, hspace=(gap + pad) / each)
+
+
+def _titles(ax) -> list:
+    """The axes' non-empty title texts (centre, left, right)."""
+    # matplotlib keeps the left and right titles' Text objects only in these attributes
+    texts = (ax.title, getattr(ax, "_left_title", None), getattr(ax, "_right_title", None))
+    return [t for t in texts if t is not None and t.get_text()]
 
 
 def png_bytes(fig, dpi: int = 110) -> bytes:

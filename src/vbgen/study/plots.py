@@ -26,6 +26,7 @@ from .plotkit import (
     position_axis,
     pretty_unit,
     sci_y,
+    stack_layout,
     units_of_columns,
 )
 
@@ -86,6 +87,12 @@ def figures(ds) -> dict:
     return out
 
 
+def _title_place(ax, axes) -> dict:
+    """set_title's placement in a stacked figure (plotkit.stack_layout): right on the axes
+    for all but the first, which matplotlib moves clear of its position axis on top."""
+    return {} if ax is axes[0] else {"y": 1.0}
+
+
 def _suffix(ds) -> str:
     return "" if ds.attrs.get("complete", 1) else " (incomplete run)"
 
@@ -113,7 +120,7 @@ def history_figure(ds, title: str, parts):
         return None
     t = np.asarray(ds["time"].values, dtype=float)
     nmax = max(len(cols) for _, cols, _, _ in panels)
-    fig = new_figure(9.0 if nmax > 6 else 8.0, 1.0 + 3.0 * len(panels))
+    fig = new_figure(9.0 if nmax > 6 else 8.0, 1.0 + 3.0 * len(panels), stacked=True)
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (var, cols, unit, static) in zip(axes, panels):
         da = ds[var]
@@ -134,10 +141,12 @@ def history_figure(ds, title: str, parts):
         mark_deck(ax, ds, text=ax is axes[0])
         legend(ax, len(cols))
         if st is not None:
-            ax.set_title("thin dashed: static companion run", fontsize=8, loc="right")
+            ax.set_title("thin dashed: static companion run", fontsize=8, loc="right",
+                         **_title_place(ax, axes))
     axes[-1].set_xlabel("time (s)")
     position_axis(axes[0], ds)
     fig.suptitle(title + _suffix(ds), fontsize=11)
+    stack_layout(fig)
     return fig
 
 
@@ -187,7 +196,7 @@ def contact_figure(ds):
               if "contact_static_force" in ds else None)
     unit = pretty_unit(ds["contact_force"].attrs.get("units", "N"))
     groups = contact_groups(ds)
-    fig = new_figure(8.5, 0.9 + 2.2 * len(groups))
+    fig = new_figure(8.5, 0.9 + 2.2 * len(groups), stacked=True)
     axes = fig.subplots(len(groups), 1, sharex=True, squeeze=False)[:, 0]
     for ax, (axle, idx) in zip(axes, groups.items()):
         episodes = 0
@@ -204,7 +213,8 @@ def contact_figure(ds):
         if episodes:
             ax.axhline(0.0, color="k", lw=0.5)
         ax.set_title(f"{axle}" + (f": lift-off {episodes}×" if episodes else ": no lift-off"),
-                     fontsize=8, loc="left", color="red" if episodes else "black")
+                     fontsize=8, loc="left", color="red" if episodes else "black",
+                     **_title_place(ax, axes))
         ax.set_ylabel(f"contact force ({unit})")
         ax.grid(True, lw=0.3)
         mark_deck(ax, ds, text=ax is axes[0])
@@ -215,4 +225,5 @@ def contact_figure(ds):
         "red: lift-off (force < 0)"
     fig.suptitle(f"contact forces per axle, + pressing on the road{_suffix(ds)}\n{note}",
                  fontsize=10)
+    stack_layout(fig)
     return fig
