@@ -118,6 +118,25 @@ def test_compiled_step_agrees_with_the_reference_solver_and_extends_G(step_mode)
     assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()
 
 
+def test_gmres_steps_need_no_window_and_agree_with_the_window_moves():
+    """The same run with the correction by GMRES (``correction="iterative"``): a step does not
+    read G, so no step hands over to the packed path and the window never moves, and the run
+    agrees with the reference solver (1e-8 relative) and with the direct correction's run over
+    the moving window (1e-10)."""
+    n = 500
+    log, U, F, _ = _run(FastSolver(memory_limit=0, window_hops=2, correction="iterative"), n)
+    timers = log.timers
+    assert timers["compiled_steps"] == n and timers["krylov_fallbacks"] == 0
+    assert timers["iterative_steps"] > 0 and timers["solver"]["window_moves"] == 0
+    _, Ur, Fr, _ = _run(make_solver("reference"), n)
+    assert np.abs(U - Ur).max() <= 1e-8 * np.abs(Ur).max()
+    assert np.abs(F - Fr).max() <= 1e-8 * np.abs(Fr).max()
+    dlog, Ud, Fd, _ = _run(FastSolver(memory_limit=0, window_hops=2, correction="direct"), n)
+    assert dlog.timers["solver"]["window_moves"] > 0
+    assert np.abs(U - Ud).max() <= 1e-10 * np.abs(Ud).max()
+    assert np.abs(F - Fd).max() <= 1e-10 * np.abs(Fd).max()
+
+
 def test_only_the_fast_solver_in_partial_mode_takes_the_compiled_step():
     for solver in (make_solver("reference"), FastSolver(mode="resolve"),
                    make_solver("modal", n_modes=6)):
