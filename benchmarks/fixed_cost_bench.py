@@ -26,6 +26,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -49,30 +50,38 @@ def write_case(folder: Path) -> Path:
 
 
 def stages(scenario: str, out: str) -> dict:
-    """In this (new) process: the time of each stage of a run (seconds)."""
-    t0 = time.perf_counter()
+    """In this (new) process: the time of each stage of a run (seconds), and its CPU time."""
+    clock = []
+
+    def mark():
+        clock.append((time.perf_counter(), time.process_time()))
+
+    mark()
     import warnings
 
     import vbgen.study.plots as plots
     import vbgen.study.results as results
     from vbgen import simulate
-    t1 = time.perf_counter()
+    mark()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         res = simulate(scenario, progress=False)
-    t2 = time.perf_counter()
+    mark()
     keep = results.write_plots
     results.write_plots = lambda ds, folder: []       # the data files alone
     try:
         res.write(out)
     finally:
         results.write_plots = keep
-    t3 = time.perf_counter()
+    mark()
     plots.write_plots(res.dataset, Path(out))
-    t4 = time.perf_counter()
+    mark()
     timers = res.summary["timers"]
-    return {"imports": t1 - t0, "simulate": t2 - t1, "scenario": timers["scenario"],
-            "loop": timers["loop"], "data files": t3 - t2, "plots": t4 - t3}
+    names = ("imports", "simulate", "data files", "plots")
+    found = {name: clock[i + 1][0] - clock[i][0] for i, name in enumerate(names)}
+    found.update({"scenario": timers["scenario"], "loop": timers["loop"]})
+    found.update({f"{name}, CPU": clock[i + 1][1] - clock[i][1] for i, name in enumerate(names)})
+    return found
 
 
 #: The same command with Python's own exit (its teardown of every module) instead of the
@@ -86,16 +95,20 @@ ENV = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
 
 
 def command(scenario: Path, out: Path, quick_exit: bool = True, *options: str) -> dict:
-    """`vbgen simulate` (with ``options``) in a new process: its wall time, loop and scenario
-    times."""
+    """`vbgen simulate` (with ``options``) in a new process: its wall time, its CPU time (user
+    and system: less swayed than the wall time by other work on a shared machine), loop and
+    scenario times."""
     start = ["-m", "vbgen"] if quick_exit else ["-c", NORMAL_EXIT]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run([sys.executable, *start, "simulate", str(scenario), "-o", str(out),
                     "--no-progress", *options], check=True, capture_output=True, text=True,
                    env=ENV)
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     timers = json.loads((out / "summary.json").read_text(encoding="utf-8"))["timers"]
-    return {"process": wall, "loop": timers["loop"], "scenario": timers["scenario"]}
+    return {"process": wall, "cpu": cpu, "loop": timers["loop"], "scenario": timers["scenario"]}
 
 
 def main(argv=None) -> int:
@@ -131,7 +144,8 @@ def main(argv=None) -> int:
                           ("with Python's own exit instead of the quick one", normal),
                           ("with --no-plots", plain)):
         print(f"  {label}, over the loop in each round: "
-              + ", ".join(f"{c['process'] - c['loop']:.2f}" for c in rounds) + " s")
+              + ", ".join(f"{c['process'] - c['loop']:.2f}" for c in rounds) + " s; CPU: "
+              + ", ".join(f"{c['cpu']:.2f}" for c in rounds) + " s")
     print("\n| stage | median (s) | rounds (s) |")
     print("|---|---|---|")
     for key in staged[0]:
