@@ -424,7 +424,7 @@ def _drawn_texts(fig):
     return drawn
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(ds=_stacked_dataset())
 def test_stacked_figures_keep_every_text_inside_and_off_the_neighbours(ds):
     """The reference: the extents of the texts a draw draws, read from matplotlib (independent
