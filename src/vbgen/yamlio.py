@@ -29,7 +29,9 @@ turns the runs off.
 its aliases are expanded is counted on the composed node graph, each shared node once
 (``a: &x [..]`` then ``b: [*x, *x, ...]``): a "billion laughs" of a few hundred bytes is refused
 by :mod:`vbgen.limits` (``yaml_nodes``) without being expanded, and a recursive alias (a value
-that contains itself) is refused outright, as no reader could walk it.
+that contains itself) is refused outright, as no reader could walk it. Flow collections nested
+deeper than :data:`MAX_FLOW_DEPTH` are refused before ruamel sees the text (it would take
+seconds to reach its recursion limit), at the line where they get that deep.
 """
 
 from __future__ import annotations

@@ -155,7 +155,7 @@ def cf_variables(ds):
 
 def netcdf4_bytes(ds) -> bytes:
     """The NetCDF4 file of ``ds`` as bytes: the same bytes as ``ds.to_netcdf(engine="h5netcdf")``
-    (tests/study/test_cf_netcdf.py compares them on random datasets), without its question
+    (tests/study/test_netcdf_bytes.py compares them on random datasets), without its question
     to dask.
 
     ``to_netcdf`` asks dask which scheduler is running, to choose its file lock, and that
