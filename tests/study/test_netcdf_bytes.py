@@ -13,6 +13,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 import xarray as xr
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -56,14 +57,27 @@ def datasets(draw):
     if draw(st.booleans()):     # as vbgen.study.netcdf.cf_variables writes coordinates
         for name in ds.coords:
             ds.variables[name].encoding["_FillValue"] = None
+    unlimited = draw(st.sampled_from([None, "time", ["time"], ("time", "item")]))
+    if unlimited is not None:   # as a dataset read back from a file with unlimited dims has
+        ds.encoding["unlimited_dims"] = unlimited
+    if draw(st.integers(0, 9)) == 0:    # attributes to_netcdf refuses
+        ds.attrs[draw(st.sampled_from(["", "bad"]))] = draw(st.sampled_from([{"a": 1}, None,
+                                                                              "ok"]))
     return ds
 
 
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(datasets())
 def test_same_bytes_as_xarrays_writer(ds):
+    try:
+        want = bytes(ds.to_netcdf(engine="h5netcdf"))
+    except (TypeError, ValueError) as refused:    # then refused the same way, same message
+        with pytest.raises(type(refused)) as err:
+            netcdf4_bytes(ds)
+        assert str(err.value) == str(refused)
+        return
     written = netcdf4_bytes(ds)
-    assert written == bytes(ds.to_netcdf(engine="h5netcdf"))
+    assert written == want
     back = xr.load_dataset(written, engine="h5netcdf")
     xr.testing.assert_identical(back, xr.load_dataset(ds.to_netcdf(engine="h5netcdf"),
                                                       engine="h5netcdf"))

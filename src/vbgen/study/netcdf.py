@@ -162,17 +162,30 @@ def netcdf4_bytes(ds) -> bytes:
     imports ``dask.distributed``: 0.4–0.7 s in a process that has not imported it yet (every
     ``vbgen simulate``), for an in-memory dataset that no scheduler writes. Here the dataset
     goes into xarray's h5netcdf store through ``Dataset.dump_to_store`` with a local lock,
-    which is what ``to_netcdf`` does after choosing. A dataset held in dask chunks is left to
-    ``to_netcdf``, whose choice of lock matters then.
+    which is what ``to_netcdf`` does after choosing, after the same checks of names and
+    attributes and with the same unlimited dimensions. A dataset held in dask chunks, or an
+    xarray without those checks where this looks for them, is left to ``to_netcdf``.
     """
+    try:     # to_netcdf's own checks, so that what it refuses is refused with its message
+        from xarray.backends.writers import _validate_attrs, _validate_dataset_names
+    except ImportError:
+        return bytes(ds.to_netcdf(engine="h5netcdf"))
     if any(var.chunks is not None for var in ds.variables.values()):
         return bytes(ds.to_netcdf(engine="h5netcdf"))
     from xarray.backends import H5NetCDFStore
 
+    _validate_dataset_names(ds)
+    _validate_attrs(ds, "h5netcdf")
+    unlimited = ds.encoding.get("unlimited_dims")       # as to_netcdf reads them
+    if unlimited is not None:
+        # a set, as to_netcdf makes it (the order it is read in changes the file's layout)
+        unlimited = {unlimited} if isinstance(unlimited, str) else set(unlimited)
+        if unlimited - set(ds.dims):            # to_netcdf's error for a stale encoding
+            return bytes(ds.to_netcdf(engine="h5netcdf"))
     buffer = io.BytesIO()
     store = H5NetCDFStore.open(buffer, mode="w", lock=threading.Lock())
     try:
-        ds.dump_to_store(store)
+        ds.dump_to_store(store, unlimited_dims=unlimited)
     finally:
         store.close()
     return buffer.getvalue()
