@@ -14,6 +14,7 @@ import sys
 import uuid
 from dataclasses import dataclass
 from pathlib import Path
+from types import SimpleNamespace
 
 import cloudpickle
 import numpy as np
@@ -100,6 +101,25 @@ def dying_run(scenario: dict, base_dir: str) -> FakeResults:
         if not marker.exists():
             marker.write_text("killed once\n")
             os._exit(17)
+    return quarter_car_run(scenario, base_dir)
+
+
+def given_up_run(scenario: dict, base_dir: str) -> FakeResults:
+    """Raises KilledWorker (what Dask reports for a run whose workers died) on the first call
+    of a run whose seed is in ``given_up_once`` and on every call of one in
+    ``given_up_always``, leaving one file per call; otherwise :func:`quarter_car_run`."""
+    from distributed import KilledWorker
+
+    marks = scenario["test"]
+    seed = scenario["roughness"]["seed"]
+    (Path(marks["calls_dir"]) / uuid.uuid4().hex).write_text(json.dumps({"seed": seed}))
+    marker = Path(marks["marker_dir"]) / f"given-up-{seed}"
+    if seed in marks["given_up_always"] or (seed in marks["given_up_once"]
+                                             and not marker.exists()):
+        marker.write_text("given up\n")
+        # the scheduler's record of the worker: only its address is read
+        raise KilledWorker(f"vbgen-run-{seed}", SimpleNamespace(address="tcp://127.0.0.1:1"),
+                           allowed_failures=1)
     return quarter_car_run(scenario, base_dir)
 
 
@@ -527,6 +547,28 @@ axes:
     called = {tuple(json.loads(f.read_text()).values()) for f in calls.iterdir()}
     assert called == {(1, 150.0), (2, 150.0), (3, 150.0), (4, 150.0), (4, 10.0)}
     assert len(pd.read_csv(out / sw.TABLE_NAME)) == 8
+
+
+def test_a_run_given_up_as_killed_worker_is_tried_once_more_before_it_is_reported(tmp_path,
+                                                                                 client):
+    """Dask gives up a run beside a crashing one as KilledWorker too: such a run is submitted
+    once more, and completes (seed 2); a run given up again is reported (seed 3), after two
+    calls; the others run once."""
+    markers, calls = tmp_path / "markers", tmp_path / "calls"
+    markers.mkdir()
+    calls.mkdir()
+    base = json.loads(json.dumps(BASE))
+    base["test"] = {"given_up_once": [2], "given_up_always": [3], "marker_dir": str(markers),
+                    "calls_dir": str(calls)}
+    path = _write_sweep(tmp_path, "scenario: scenario.yaml\naxes:\n  seeds: [1, 2, 3]\n", base)
+    report = sw.run_sweep(path, tmp_path / "out", run_fn=given_up_run, client=client,
+                          progress=False, plots=False, retries=0)
+    status = {r["inputs"]["seed"]: r["status"] for r in report.records}
+    assert status == {1: "complete", 2: "complete", 3: "failed"}
+    (failed,) = report.failed
+    assert "KilledWorker" in failed["error"] and "died each time" in failed["error"]
+    seeds = sorted(json.loads(f.read_text())["seed"] for f in calls.iterdir())
+    assert seeds == [1, 2, 2, 3, 3]
 
 
 def test_default_run_function_is_vbgen_simulate(tmp_path, client):

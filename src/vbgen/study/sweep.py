@@ -1279,18 +1279,29 @@ def _run_all(client, todo, spec, run_fn, retries, outdir, records, bar, runs,
     If the cluster has had no worker at all for ``no_worker_timeout`` seconds (its workers
     died and nothing replaced them), the runs still pending are cancelled and reported as
     failed with that reason, so a rerun retries them.
+
+    A run that Dask gives up as KilledWorker is submitted once more before it is reported:
+    Dask counts a worker's death against every run the worker held, so a run beside the one
+    that crashed it can be given up with it. The run that crashes its workers is given up
+    again, and reported.
     """
-    from distributed import wait
+    from distributed import KilledWorker, wait
 
     from .provenance import sweep_info
 
     futures = {}
-    for r in todo:
+
+    def submit(r):
         info = sweep_info(spec.file, r.run_id, r.index, r.inputs, base_file=spec.base_file)
         fut = client.submit(execute_run, run_fn, r.scenario, spec.base_dir, spec.comfort, info,
                             key=f"vbgen-run-{r.run_id}-{time.time_ns()}", retries=retries,
                             pure=False)
         futures[fut] = r
+        return fut
+
+    for r in todo:
+        submit(r)
+    tried_again: set[str] = set()       # the runs given up as KilledWorker once already
     last_table = time.monotonic()
     ordered_ids = [r.run_id for r in runs]
     pending = set(futures)
@@ -1328,6 +1339,11 @@ def _run_all(client, todo, spec, run_fn, retries, outdir, records, bar, runs,
                     exc, tb = fut.exception(), fut.traceback()
                 except Exception as err:  # cancelled futures raise here
                     exc, tb = err, None
+                if isinstance(exc, KilledWorker) and r.run_id not in tried_again:
+                    tried_again.add(r.run_id)
+                    fut.release()
+                    pending.add(submit(r))
+                    continue
                 record = _failure_record(r, exc, tb, fut.status)
             records[r.run_id] = record
             fut.release()
