@@ -503,17 +503,23 @@ def test_a_cluster_without_workers_fails_the_runs_instead_of_hanging(tmp_path):
     assert len(json.loads((tmp_path / "out" / "errors.json").read_text())) == 2
 
 
+def _marked_base(tmp_path, **marks):
+    """(BASE with ``test`` marks for the run functions above, the marker folder, the calls
+    folder): the folders where a run leaves what it did, made empty."""
+    markers, calls = tmp_path / "markers", tmp_path / "calls"
+    markers.mkdir()
+    calls.mkdir()
+    base = json.loads(json.dumps(BASE))
+    base["test"] = {**marks, "marker_dir": str(markers), "calls_dir": str(calls)}
+    return base, markers, calls
+
+
 def test_killed_worker_and_failing_runs_are_retried_or_reported_then_resumed(tmp_path, client):
     """8 runs (seeds 1–4 × speeds 10, 150 m/s). Seed 2 kills its worker on its first try
     (retried: completes); seed 4 at 10 m/s kills its worker on every try (reported as
     KilledWorker); every run at 150 m/s raises (retried, then reported). Nothing is lost, and
     a rerun runs only the five failed runs again."""
-    markers, calls = tmp_path / "markers", tmp_path / "calls"
-    markers.mkdir()
-    calls.mkdir()
-    base = json.loads(json.dumps(BASE))
-    base["test"] = {"die_once": [2], "die_always": [4], "marker_dir": str(markers),
-                    "calls_dir": str(calls)}
+    base, markers, calls = _marked_base(tmp_path, die_once=[2], die_always=[4])
     path = _write_sweep(tmp_path, """
 scenario: scenario.yaml
 axes:
@@ -554,12 +560,7 @@ def test_a_run_given_up_as_killed_worker_is_tried_once_more_before_it_is_reporte
     """Dask gives up a run beside a crashing one as KilledWorker too: such a run is submitted
     once more, and completes (seed 2); a run given up again is reported (seed 3), after two
     calls; the others run once."""
-    markers, calls = tmp_path / "markers", tmp_path / "calls"
-    markers.mkdir()
-    calls.mkdir()
-    base = json.loads(json.dumps(BASE))
-    base["test"] = {"given_up_once": [2], "given_up_always": [3], "marker_dir": str(markers),
-                    "calls_dir": str(calls)}
+    base, _, calls = _marked_base(tmp_path, given_up_once=[2], given_up_always=[3])
     path = _write_sweep(tmp_path, "scenario: scenario.yaml\naxes:\n  seeds: [1, 2, 3]\n", base)
     report = sw.run_sweep(path, tmp_path / "out", run_fn=given_up_run, client=client,
                           progress=False, plots=False, retries=0)
